@@ -469,7 +469,8 @@ class WakeInflowUpdate:
     per rotor and azimuth k (each change clipped to :attr:`MAX_STEP`, a block
     whose infinity norm exceeds :attr:`MAX_GAIN` falling back to the thin-airfoil
     sensitivity, then to the plain fixed point; a cold start of the response
-    blends from Pitt-Peters inflow to the wake's over :attr:`RAMP` updates),
+    blends from Pitt-Peters inflow to the wake's over :attr:`RAMP` updates;
+    the periodic response accelerates the joint iteration, :attr:`accelerate`),
     with B_k the quasi-steady
     self-influence of the
     reference blade's near wake (:meth:`FreeWakeInflow.self_influence`) and
@@ -626,6 +627,14 @@ class WakeInflowUpdate:
                 P = np.where(bad[:, None, None], eye, P)
             pre.append(P)
         return pre
+
+    #: The periodic response accelerates this update (Anderson mixing; solve_periodic).
+    accelerate = True
+
+    @property
+    def stationary(self) -> bool:
+        """False while a cold start ramps the wake in (the update map still changes)."""
+        return self._ramp is None
 
     def __call__(self, aeros, psi, lam_prev):
         if aeros is None:

@@ -61,6 +61,27 @@ def test_converged_inflow_is_the_plain_fixed_point(study, tables):
         assert np.max(np.abs(lam - plain)) < 1e-5 * np.max(np.abs(plain))
 
 
+DEFAULT = dict(n_psi=48, n_modes=8, n_elements=10, n_aero_stations=15)
+
+
+@pytest.mark.parametrize("unsteady", ["quasi_steady", "leishman_beddoes"])
+def test_free_wake_response_converges_with_both_section_models(unsteady):
+    """The study's sections and wake at the default resolution, 200 kt: with Leishman-Beddoes
+    sections the plain preconditioned fixed point falls into a period-2 cycle (its change
+    alternating 0.0553, 0.0552 for ever; ``anderson_depth=0``), the Anderson-accelerated
+    iteration converges, to the plain fixed point lambda = lambda_fs + lambda_i(Gamma)."""
+    st = load_study(CONFIG / "config.yaml")
+    s = CASettings(inflow="free_wake", unsteady=unsteady, **DEFAULT)
+    ca = build_ca(st, st.study_condition, load_tables(st), s)
+    sol = ca.response(ca.x_start)
+    assert sol.history[-1] < s.response.tolerance
+    upd = ca.inflow
+    res = upd.model.induced_velocity(upd.wake_input(sol.aero, sol.psi))
+    for lam, ri in zip(sol.inflow, res.rotors, strict=True):
+        plain = upd.lambda_fs + ri.lambda_i
+        assert np.max(np.abs(lam - plain)) < 1e-5 * np.max(np.abs(plain))
+
+
 def test_trim_wake_loop_raises_with_history_and_restores_the_inflow(study, tables):
     """One geometry update cannot meet the tolerances: ConvergenceError with the (control,
     geometry) change history, and ca.inflow back to what it was (nothing kept)."""

@@ -96,3 +96,43 @@ def test_spectral_derivative_of_harmonics():
     for n in (1, 3, 7):
         assert np.allclose(P.d_dpsi(np.cos(n * psi)), -n * np.sin(n * psi), atol=1e-12)
         assert np.allclose(P.d_dpsi(np.sin(n * psi), 2), -n * n * np.sin(n * psi), atol=1e-10)
+
+
+def _anderson_solve(M, b, depth, n_iter):
+    """Iterate x <- M x + b with AndersonMixer; returns the iterates' errors."""
+    x_star = np.linalg.solve(np.eye(b.size) - M, b)
+    mixer = P.AndersonMixer(depth, rcond=1e-12)
+    x = np.zeros_like(b)
+    errs = []
+    for _ in range(n_iter):
+        g = M @ x + b
+        (x,), _ = mixer.mix([x], [g], 1)
+        errs.append(float(np.max(np.abs(x - x_star))))
+    return errs
+
+
+def test_anderson_mixing_solves_linear_fixed_points():
+    """Anderson acceleration on x = M x + b against the closed form x* = (I - M)^-1 b: with
+    depth >= n on an n-dimensional linear map it is equivalent to GMRES (Walker & Ni 2011,
+    sec. 4) and so exact after n + 1 mixed steps, for a slow map (spectral radius 0.95, where
+    the plain iteration still has 0.95^8 = 66 % of its error) and for a divergent one with an
+    eigenvalue -1.3 (the period-2 growth of a fixed point that overshoots)."""
+    rng = np.random.default_rng(3)
+    n = 6
+    Qm, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    b = rng.standard_normal(n)
+    for eig in ([0.95, 0.9, 0.5, 0.2, -0.3, 0.0], [-1.3, 0.8, 0.5, -0.5, 0.1, 0.3]):
+        M = Qm @ np.diag(eig) @ Qm.T
+        errs = _anderson_solve(M, b, depth=n, n_iter=n + 2)
+        assert errs[n + 1] < 1e-8 * np.max(np.abs(np.linalg.solve(np.eye(n) - M, b)))
+    # a shallow window on a large slow map still beats the plain iteration by far
+    n = 40
+    Qm, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    M = Qm @ np.diag(np.linspace(-0.5, 0.97, n)) @ Qm.T
+    b = rng.standard_normal(n)
+    errs = _anderson_solve(M, b, depth=6, n_iter=60)
+    x_star = np.linalg.solve(np.eye(n) - M, b)
+    plain = np.zeros(n)
+    for _ in range(60):
+        plain = M @ plain + b
+    assert errs[-1] < 1e-3 * float(np.max(np.abs(plain - x_star)))

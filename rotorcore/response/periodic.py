@@ -27,14 +27,14 @@ through the spring exactly as a control displacement at the pitch horn does.
 All blades of a rotor are identical and the IBC law is the same in each
 blade's own azimuth, so the steady periodic response of blade m is the
 reference blade's response shifted by 2 pi m / N_b: one blade per rotor is
-solved.  The periodic solution is found by harmonic balance on the azimuth
-grid (FFT): the linear structural operator plus a constant quasi-steady
-aerodynamic damping and stiffness estimate is inverted per harmonic, the
-remaining aerodynamic and nonlinear forces are iterated (a preconditioned
-fixed point, Johnson, *Rotorcraft Aeromechanics* (2013) ch. 15 on periodic
-solutions), together with the inflow, to a relative tolerance on q and on the
-inflow.  A case that does not converge raises :class:`ConvergenceError` with
-the residual history.
+solved.  The periodic solution is found by Newton's method on the equations
+collocated on the azimuth grid (spectral derivatives), with the section-load
+linearisation in the Jacobian (:class:`NewtonOperator`), iterated together
+with the inflow (Johnson, *Rotorcraft Aeromechanics* (2013) ch. 15 on periodic
+solutions) to a relative tolerance on q and on the inflow; the iteration with
+a vortex-wake inflow is Anderson-accelerated (:class:`AndersonMixer`).  A case
+that does not converge raises :class:`ConvergenceError` with the residual
+history.
 """
 
 from __future__ import annotations
@@ -373,20 +373,6 @@ def generalized_forces(
     return Q
 
 
-def quasi_steady_derivatives(model: RotorModel, op: Operating, lift_slope=2.0 * np.pi):
-    """Constant aerodynamic damping and stiffness (hover, quasi-steady) used as preconditioner.
-
-    Returns ``(A_d, A_s)`` with Q_aero ~ -A_d dq/dt - A_s q (each n_modes x n_modes).
-    """
-    st = model.stations
-    A = model.aero_shapes
-    k = 0.5 * op.density * st.chord * lift_slope * st.lift_fraction * st.dr
-    Ut = op.omega * st.r
-    A_d = (A.w * (k * Ut)) @ A.w.T
-    A_s = -(A.w * (k * Ut**2)) @ A.phi.T
-    return A_d, A_s
-
-
 # --------------------------------------------------------------------------- periodic solve
 @dataclass
 class ResponseSettings:
@@ -396,6 +382,8 @@ class ResponseSettings:
     max_iterations: int = 200
     relaxation: float = 1.0
     refresh_ratio: float = 0.3
+    #: Anderson acceleration depth for inflow models that ask for it (``accelerate``); 0: off.
+    anderson_depth: int = 6
 
 
 @dataclass
@@ -608,36 +596,52 @@ class NewtonOperator:
         return -dq.reshape(self.nm, self.n_psi)
 
 
-class HarmonicOperator:
-    """Per-harmonic inverse of the linear structural + quasi-steady aero operator."""
+class AndersonMixer:
+    """Anderson acceleration of a fixed-point iteration x <- G(x) (type II).
 
-    def __init__(self, model: RotorModel, op: Operating, n_psi: int):
-        w = model.omega_modes
-        nm = w.size
-        G = np.asarray(model.modes.gyroscopic_per_omega, dtype=float) * op.omega
-        C = np.diag(2.0 * model.damping * w)
-        A_d, A_s = quasi_steady_derivatives(model, op)
-        self.A_d, self.A_s = A_d, A_s
-        ks = np.arange(n_psi // 2 + 1)
-        Om = op.omega
-        Lam = np.diag(w**2)
-        H = (Lam + A_s)[None, :, :] - (ks**2 * Om**2)[:, None, None] * np.eye(nm)[None]
-        H = H + 1j * (ks * Om)[:, None, None] * (C + G + A_d)[None]
-        self.Hinv = np.linalg.inv(H)
-        self.P = A_s[None] + 1j * (ks * Om)[:, None, None] * A_d[None]
-        self.n_psi = n_psi
-        self.G = G
-        self.C = C
+    With the residuals f_k = G(x_k) - x_k of the last ``depth`` iterates, the
+    next iterate is x_{k+1} = G(x_k) - dG gamma, gamma minimising
+    ||f_k - dF gamma|| (least squares; dF, dG the differences of successive
+    f and G).  Walker & Ni, "Anderson acceleration for fixed-point
+    iterations", SIAM J. Numer. Anal. 49 (2011) 1715-1735.  The converged
+    point is the fixed point of G; only the path changes.  Each block of the
+    state (modes of a rotor, inflow of a rotor) is scaled by its largest
+    magnitude at the first mixed iterate, the scale of the convergence test.
+    """
 
-    def update(self, Q, q):
-        """New q from forces Q and the previous q (both (n_modes, n_psi))."""
-        Qh = np.fft.rfft(Q, axis=1)
-        qh = np.fft.rfft(q, axis=1)
-        rhs = Qh.T[:, :, None] + self.P @ qh.T[:, :, None]
-        qn = (self.Hinv @ rhs)[:, :, 0].T
-        if self.n_psi % 2 == 0:
-            qn[:, -1] = 0.0
-        return np.fft.irfft(qn, n=self.n_psi, axis=1)
+    def __init__(self, depth: int, rcond: float = 1e-3):
+        self.depth = int(depth)
+        self.rcond = rcond
+        self.reset()
+
+    def reset(self):
+        self._x = []  # scaled G(x_k), f_k
+        self._scales = None
+        self.best = np.inf
+
+    def mix(self, xs, gs, n_first):
+        """Next iterate from the blocks ``xs`` (x_k) and ``gs`` (G(x_k)).
+
+        Returns the mixed blocks split as (first ``n_first``, rest).
+        """
+        if self._scales is None:
+            self._scales = [max(float(np.max(np.abs(g))), 1e-12) for g in gs]
+        g = np.concatenate([b.ravel() / c for b, c in zip(gs, self._scales, strict=True)])
+        x = np.concatenate([b.ravel() / c for b, c in zip(xs, self._scales, strict=True)])
+        f = g - x
+        self._x.append((g, f))
+        self._x = self._x[-(self.depth + 1) :]
+        if len(self._x) > 1:
+            G = np.stack([e[0] for e in self._x], axis=1)
+            Fm = np.stack([e[1] for e in self._x], axis=1)
+            dG, dF = np.diff(G, axis=1), np.diff(Fm, axis=1)
+            gamma, *_ = np.linalg.lstsq(dF, f, rcond=self.rcond)
+            g = g - dG @ gamma
+        out, o = [], 0
+        for b, c in zip(gs, self._scales, strict=True):
+            out.append(g[o : o + b.size].reshape(b.shape) * c)
+            o += b.size
+        return out[:n_first], out[n_first:]
 
 
 def solve_periodic(
@@ -659,7 +663,12 @@ def solve_periodic(
     (:class:`NewtonOperator`), with the inflow updated from the loads after
     every iteration.  A factorised Jacobian held by the operators is reused
     (chord method) and refreshed whenever an iteration reduces the change by
-    less than ``settings.refresh_ratio``.
+    less than ``settings.refresh_ratio``.  An inflow update with the
+    attribute ``accelerate`` (the vortex wakes, whose stiff near-wake
+    coupling sets the contraction) has the joint iteration of response and
+    inflow Anderson-accelerated (:class:`AndersonMixer`, depth
+    ``settings.anderson_depth``, once its ``stationary`` property is true),
+    the Jacobian then being refreshed only when the change grows.
 
     Parameters
     ----------
@@ -713,6 +722,8 @@ def solve_periodic(
 
     aeros, Qs = evaluate(qs, lam)
     refresh = any(H.lu is None for H in ops)
+    depth = settings.anderson_depth if getattr(inflow, "accelerate", False) else 0
+    mixer = AndersonMixer(depth)
     for it in range(1, settings.max_iterations + 1):
         if refresh:
             for H, a in zip(ops, aeros, strict=True):
@@ -736,9 +747,20 @@ def solve_periodic(
         history.append(res)
         if not np.isfinite(res):
             break
-        if len(history) > 1 and res > settings.refresh_ratio * history[-2]:
-            refresh = True  # slow or diverging: refresh the Jacobian
-        qs, lam = new_qs, lam_new
+        # slow or diverging: refresh the Jacobian (with an accelerated inflow coupling, whose
+        # contraction is set by the inflow, only when diverging)
+        if len(history) > 1 and res > (1.0 if depth else settings.refresh_ratio) * history[-2]:
+            refresh = True
+        if res < settings.tolerance:
+            qs, lam = new_qs, lam_new
+        elif depth and getattr(inflow, "stationary", True):
+            if res > 2.0 * mixer.best:
+                mixer.reset()  # a safeguard: restart when the residual grew well past its best
+            mixer.best = min(mixer.best, res)
+            qs, lam = mixer.mix(qs + lam, new_qs + lam_new, len(qs))
+        else:
+            mixer.reset()
+            qs, lam = new_qs, lam_new
         if res < settings.tolerance:
             aeros, Qs = evaluate(qs, lam)
             return PeriodicSolution(
