@@ -47,7 +47,7 @@ resolution:                        # the same physics at three discretisations
     n_azimuth: 72
 
 analysis:                          # the comprehensive analysis (rotorcore trim)
-  inflow: pitt_peters              # uniform | linear | pitt_peters | free_wake | rigid_wake
+  inflow: free_wake                # uniform | linear | pitt_peters | free_wake | rigid_wake (docs/free-wake.md)
   unsteady_aero: leishman_beddoes  # leishman_beddoes | quasi_steady
   aero_spacing: uniform            # uniform | cosine (tip-clustered) blade-element panels
   tip_loss_factor: 0.97            # no lift outboard of B R (B = 1 disables)

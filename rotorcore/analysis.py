@@ -871,9 +871,13 @@ def trim_with_free_wake(
     )
     k = cs.trim_iterations_per_update
     history: list = []
+    n0 = ca.n_solves
     try:
         if initial is None:
             initial = _momentum_start(ca, x0, ibc, deltas)
+        else:
+            # a given response (a warm start) is in the modes of its own controls x0
+            ca._maybe_remode(ca.x_start if x0 is None else np.asarray(x0, dtype=float))
         res, converged = _trim_stage(ca, ibc, deltas, x0, J0, initial, k)
         geom_prev = ca.inflow.model.geometry
         for _ in range(cs.max_updates):
@@ -890,6 +894,7 @@ def trim_with_free_wake(
                 if not converged:
                     res, _ = _trim_stage(ca, ibc, deltas, res.x, res.jacobian, res.solution, 0)
                 ca.inflow.coupling_history = history
+                res.response_solves = ca.n_solves - n0  # all stages
                 return res
     except BaseException:
         ca.inflow = upd0

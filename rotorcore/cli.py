@@ -114,6 +114,9 @@ def cmd_trim(args) -> int:
     if ca.settings.inflow in ("free_wake", "rigid_wake"):
         from rotorcore.analysis import trim_with_free_wake
 
+        if args.start and ws.wake is not None:
+            # the warm start's wake: its frozen geometry first, relaxed from there
+            ca.inflow = ca.inflow.with_model(ca.inflow.model.with_geometry(ws.wake))
         result = trim_with_free_wake(ca, ibc=ibc, deltas=deltas, x0=x0, J0=J0, initial=initial)
     else:
         result = ca.trim(ibc=ibc, deltas=deltas, x0=x0, J0=J0, initial=initial)

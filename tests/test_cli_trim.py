@@ -67,8 +67,16 @@ def test_warm_start_converges_in_fewer_solves(baseline, tmp_path):
     assert res.returncode == 0, res.stderr
     warm = json.loads(res.stdout)
     assert warm["response_solves"] < js["response_solves"]
+    tol = _control_tolerance_deg(out)
     for k, v in js["controls_deg"].items():
-        assert warm["controls_deg"][k] == pytest.approx(v, abs=2e-3)
+        assert warm["controls_deg"][k] == pytest.approx(v, abs=tol)
+
+
+def _control_tolerance_deg(result) -> float:
+    """How closely two trims of one case agree (deg): a vortex-wake trim is converged with its
+    wake to the coupling's control tolerance (analysis.free_wake.coupling.control_tolerance_deg,
+    0.01 deg), a dynamic-inflow trim to its residual tolerance."""
+    return 2e-2 if "wake" in read_result(result)[0] else 2e-3
 
 
 def _refused(res, out, code=2, match=""):
@@ -157,5 +165,30 @@ def test_zero_delta_on_another_grid_changes_nothing(baseline, tmp_path):
     )
     assert res.returncode == 0, res.stderr
     got = json.loads(res.stdout)
+    tol = _control_tolerance_deg(out)
     for k, v in js["controls_deg"].items():
-        assert got["controls_deg"][k] == pytest.approx(v, abs=2e-3)
+        assert got["controls_deg"][k] == pytest.approx(v, abs=tol)
+
+
+def test_free_wake_trim_carries_its_wake_geometry_to_a_warm_start(baseline, tmp_path):
+    """A vortex-wake trim writes its frozen geometry (group ``wake``); ``--from`` restores it
+    node for node, and the warm trim starts from it: fewer solves than the cold trim, the same
+    controls within the coupling's control tolerance (0.01 deg)."""
+    from rotorcore.io.ca_files import read_warm_start
+
+    out, js = baseline
+    data, _ = read_result(out)
+    if "wake" not in data:
+        pytest.skip("the study configuration does not use a vortex wake")
+    ws = read_warm_start(out, data["psi"].size, data["upper"]["q"].shape[0])
+    far = data["wake"]["rotor_0"]["far"]
+    assert ws.wake is not None and np.array_equal(ws.wake.far[0], far)
+    assert ws.wake.free == bool(data["wake"]["free"])
+    res = run(
+        "trim", ROOT / "config" / "config.yaml", "--profile", "quick", "--from", out, "--json"
+    )
+    assert res.returncode == 0, res.stderr
+    warm = json.loads(res.stdout)
+    assert warm["response_solves"] < js["response_solves"]
+    for k, v in js["controls_deg"].items():
+        assert warm["controls_deg"][k] == pytest.approx(v, abs=_control_tolerance_deg(out))

@@ -297,11 +297,12 @@ def forward_flight_gradient(
     }
 
 
-def xh59a_comparison(config_path, unsteady="quasi_steady"):
+def xh59a_comparison(config_path, unsteady=None):
     """The XH-59A at its study condition (200 kt), trimmed with Pitt-Peters and with the free wake.
 
     Both trims use the same CA (the study's resolution profile and
-    ``unsteady`` aerodynamics); the free-wake one is
+    ``unsteady`` aerodynamics, by default the study's ``analysis.unsteady_aero``);
+    the free-wake one is
     :func:`rotorcore.analysis.trim_with_free_wake`.
 
     Returns
@@ -325,7 +326,9 @@ def xh59a_comparison(config_path, unsteady="quasi_steady"):
     tables = load_tables(st)
     out = {}
     for name in ("pitt_peters", "free_wake"):
-        s = replace(ca_settings(st), inflow=name, unsteady=unsteady)
+        s = replace(ca_settings(st), inflow=name)
+        if unsteady is not None:
+            s = replace(s, unsteady=unsteady)
         ca = build_ca(st, st.study_condition, tables, s)
         t = time.perf_counter()
         res = ca.trim() if name == "pitt_peters" else trim_with_free_wake(ca)

@@ -176,7 +176,77 @@ def trim_result_data(ca, result, summary, ibc) -> dict:
                 "phi": m.aero_shapes.phi,
             },
         }
+    geom = getattr(getattr(ca.inflow, "model", None), "geometry", None)
+    if geom is not None:
+        data["wake"] = wake_geometry_data(geom)
     return data
+
+
+def wake_geometry_data(geom) -> dict:
+    """The ``wake`` group of a trim result: the frozen vortex-wake geometry of the trim.
+
+    Parameters
+    ----------
+    geom : rotorcore.inflow.wake_geometry.WakeGeometry
+
+    Returns
+    -------
+    dict
+        Scalars ``step`` (rad), ``psi0`` (rad), ``n_free``, ``mu``,
+        ``lambda_fs``, ``free`` (0/1); ``rotors`` (n_rot, 5): rotation sign,
+        hub z (m), radius (m), Omega (rad/s), blade count; ``history`` (-):
+        the relaxation's RMS changes / R; per rotor i a group ``rotor_<i>``
+        with ``far`` (n_fil, n_wb, n_age + 1, 3) node positions (m),
+        ``convection`` and ``end_velocity`` (3,) (m/s), ``core``
+        (n_fil, n_age + 1) core radii (m) and ``weight`` (n_fil, n_wb) (-).
+    """
+    out = {
+        "step": float(geom.step),
+        "psi0": float(geom.psi0),
+        "n_free": int(geom.n_free),
+        "mu": float(geom.mu),
+        "lambda_fs": float(geom.lambda_fs),
+        "free": int(bool(geom.free)),
+        "rotors": np.array(geom.rotors, dtype=float),
+        "history": np.array(geom.history, dtype=float),
+    }
+    for i in range(len(geom.far)):
+        out[f"rotor_{i}"] = {
+            "far": np.asarray(geom.far[i]),
+            "convection": np.asarray(geom.convection[i]),
+            "end_velocity": np.asarray(geom.end_velocity[i]),
+            "core": np.asarray(geom.core[i]),
+            "weight": np.asarray(geom.weight[i]) if geom.weight else np.zeros(0),
+        }
+    return out
+
+
+def wake_geometry_from_data(d: dict):
+    """:class:`~rotorcore.inflow.wake_geometry.WakeGeometry` of a ``wake`` group."""
+    from rotorcore.inflow.wake_geometry import WakeGeometry
+
+    n_rot = len(np.atleast_2d(d["rotors"]))
+    rots = [d[f"rotor_{i}"] for i in range(n_rot)]
+    rotors = tuple(
+        (float(s), float(z), float(R), float(om), int(nb))
+        for s, z, R, om, nb in np.atleast_2d(d["rotors"])
+    )
+    weight = tuple(np.asarray(r["weight"]) for r in rots)
+    return WakeGeometry(
+        step=float(d["step"]),
+        psi0=float(d["psi0"]),
+        n_free=int(d["n_free"]),
+        far=tuple(np.asarray(r["far"]) for r in rots),
+        convection=tuple(np.asarray(r["convection"]) for r in rots),
+        end_velocity=tuple(np.asarray(r["end_velocity"]) for r in rots),
+        core=tuple(np.asarray(r["core"]) for r in rots),
+        rotors=rotors,
+        mu=float(d["mu"]),
+        lambda_fs=float(d["lambda_fs"]),
+        free=bool(int(d["free"])),
+        history=tuple(float(v) for v in np.atleast_1d(d["history"])),
+        weight=weight if all(w.size for w in weight) else (),
+    )
 
 
 def trim_result_json(summary, result) -> dict:
@@ -199,11 +269,13 @@ def trim_result_json(summary, result) -> dict:
 class WarmStart:
     """A warm start read from a trim result: controls, Jacobian, modal response, inflow."""
 
-    def __init__(self, x, jacobian, qs, inflow):
+    def __init__(self, x, jacobian, qs, inflow, wake=None):
         self.x = x
         self.jacobian = jacobian
         self.states = [type("S", (), {"q": q})() for q in qs]
         self.inflow = inflow
+        #: The frozen vortex-wake geometry of the trim (WakeGeometry), or None.
+        self.wake = wake
 
 
 def read_warm_start(path, n_psi, n_modes) -> WarmStart:
@@ -223,8 +295,15 @@ def read_warm_start(path, n_psi, n_modes) -> WarmStart:
             )
         qs.append(q)
         lam.append(np.asarray(data[name]["inflow"]))
+    wake = None
+    if "wake" in data:
+        try:
+            wake = wake_geometry_from_data(data["wake"])
+        except (KeyError, TypeError, ValueError) as exc:
+            msg = f"unreadable wake geometry: {exc}"
+            raise InputError(msg, file=str(path), key="wake") from None
     return WarmStart(
-        np.asarray(data["controls"]["values_rad"]), np.asarray(data["jacobian"]), qs, lam
+        np.asarray(data["controls"]["values_rad"]), np.asarray(data["jacobian"]), qs, lam, wake
     )
 
 
