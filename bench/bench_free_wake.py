@@ -43,6 +43,7 @@ def _timed(func, *args, **kwargs):
 def _case(st, tables, unsteady):
     """Timings of one section model: cold trim, a sweep case, the Pitt-Peters reference."""
     from rotorcore.analysis import build_ca, ca_settings, trim_with_free_wake
+    from rotorcore.errors import ConvergenceError
     from rotorcore.inflow.free_wake import FreeWakeInflow
 
     s = dataclasses.replace(ca_settings(st), unsteady=unsteady)
@@ -69,10 +70,13 @@ def _case(st, tables, unsteady):
         for amp, ph in ((1.0, 30.0), (2.0, 210.0)):
             ca.inflow = base_inflow
             ibc = [(3, math.radians(amp), math.radians(ph))]
-            r, t = _timed(
-                trim_with_free_wake, ca, ibc=ibc, x0=res.x, J0=res.jacobian, initial=res.solution
-            )
-            cases.append((amp, ph, t, r.response_solves, len(ca.inflow.coupling_history)))
+            t0, n0 = time.perf_counter(), ca.n_solves
+            try:
+                trim_with_free_wake(ca, ibc=ibc, x0=res.x, J0=res.jacobian, initial=res.solution)
+                nu = len(ca.inflow.coupling_history)
+            except ConvergenceError:
+                nu = None  # recorded as not converged (the study leaves such a case out)
+            cases.append((amp, ph, time.perf_counter() - t0, ca.n_solves - n0, nu))
     finally:
         FreeWakeInflow.relax = orig
     return {
@@ -131,9 +135,9 @@ def run() -> str:
             f"updates; relaxations {t_rel:.2f} s, {n_rel} iterations |"
         )
         for amp, ph, t, n, nu in o["cases"]:
+            note = f"{nu} geometry updates" if nu is not None else "**did not converge**"
             lines.append(
-                f"| {label} | sweep case 3P {amp:.0f} deg @ {ph:.0f} deg | {t:.2f} | {n} | "
-                f"{nu} geometry updates |"
+                f"| {label} | sweep case 3P {amp:.0f} deg @ {ph:.0f} deg | {t:.2f} | {n} | {note} |"
             )
         mean = sum(c[2] for c in o["cases"]) / len(o["cases"])
         sweep = 144 * mean / 2.0

@@ -77,7 +77,7 @@ analysis:                          # the comprehensive analysis (rotorcore trim)
     geometry_core_factor: 2.0      # larger cores in the wake-node velocities than at the blades
     coupling:                      # trim/wake loop
       trim_iterations_per_update: 0          # 0: a full trim between geometry updates
-      control_tolerance_deg: 0.01
+      control_tolerance_deg: 0.05     # between updates; the trim itself (1e-4 residuals) resolves about 0.02 deg
       geometry_tolerance_over_R: 5.0e-3
       max_updates: 8
 

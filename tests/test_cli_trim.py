@@ -75,8 +75,8 @@ def test_warm_start_converges_in_fewer_solves(baseline, tmp_path):
 def _control_tolerance_deg(result) -> float:
     """How closely two trims of one case agree (deg): a vortex-wake trim is converged with its
     wake to the coupling's control tolerance (analysis.free_wake.coupling.control_tolerance_deg,
-    0.01 deg), a dynamic-inflow trim to its residual tolerance."""
-    return 2e-2 if "wake" in read_result(result)[0] else 2e-3
+    0.05 deg), a dynamic-inflow trim to its residual tolerance."""
+    return 6e-2 if "wake" in read_result(result)[0] else 2e-3
 
 
 def _refused(res, out, code=2, match=""):
@@ -173,7 +173,7 @@ def test_zero_delta_on_another_grid_changes_nothing(baseline, tmp_path):
 def test_free_wake_trim_carries_its_wake_geometry_to_a_warm_start(baseline, tmp_path):
     """A vortex-wake trim writes its frozen geometry (group ``wake``); ``--from`` restores it
     node for node, and the warm trim starts from it: fewer solves than the cold trim, the same
-    controls within the coupling's control tolerance (0.01 deg)."""
+    controls within the coupling's control tolerance (0.05 deg)."""
     from rotorcore.io.ca_files import read_warm_start
 
     out, js = baseline

@@ -1143,7 +1143,8 @@ class WakeCouplingSettings:
         each frozen geometry.  Default 0.
     control_tolerance : float (rad)
         Converged when every control changes by less than this between two
-        geometry updates.  Default 0.01 deg.
+        geometry updates.  Default 0.05 deg (the trim itself, to residuals of 1e-4,
+        resolves the controls to about 0.02 deg).
     geometry_tolerance : float
         ... and the RMS change of the free nodes is below this, / R.
         Default 5e-3.
@@ -1154,7 +1155,7 @@ class WakeCouplingSettings:
     def __init__(
         self,
         trim_iterations_per_update: int = 0,
-        control_tolerance: float = math.radians(0.01),
+        control_tolerance: float = math.radians(0.05),
         geometry_tolerance: float = 5e-3,
         max_updates: int = 8,
     ):

@@ -119,7 +119,7 @@ properties:
             properties:
               trim_iterations_per_update: {type: integer, minimum: 0, default: 0,
                                            description: Newton trim iterations between geometry updates; 0 = a full trim}
-              control_tolerance_deg: {type: number, exclusiveMinimum: 0, default: 0.01}
+              control_tolerance_deg: {type: number, exclusiveMinimum: 0, default: 0.05}
               geometry_tolerance_over_R: {type: number, exclusiveMinimum: 0, default: 5.0e-3}
               max_updates: {type: integer, minimum: 1, default: 8}
   sweep:
