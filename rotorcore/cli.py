@@ -116,6 +116,13 @@ def cmd_trim(args) -> int:
 
         if args.start and ws.wake is not None:
             # the warm start's wake: its frozen geometry first, relaxed from there
+            if not ca.inflow.model.compatible(ws.wake, ca.inflow.nominal_input()):
+                raise InputError(
+                    "the warm start's wake geometry does not fit this configuration's rotors "
+                    "and wake layout (analysis.free_wake: azimuth step, wake lengths, dual peak)",
+                    file=str(args.start),
+                    key="wake",
+                )
             ca.inflow = ca.inflow.with_model(ca.inflow.model.with_geometry(ws.wake))
         result = trim_with_free_wake(ca, ibc=ibc, deltas=deltas, x0=x0, J0=J0, initial=initial)
     else:

@@ -192,3 +192,19 @@ def test_free_wake_trim_carries_its_wake_geometry_to_a_warm_start(baseline, tmp_
     assert warm["response_solves"] < js["response_solves"]
     for k, v in js["controls_deg"].items():
         assert warm["controls_deg"][k] == pytest.approx(v, abs=_control_tolerance_deg(out))
+
+
+def test_warm_start_wake_of_another_layout_refused(baseline, config_copy, tmp_path):
+    """A warm start whose wake was built with another wake layout (here 30 deg wake steps
+    against the file's 15 deg) is refused with one line naming the file, and writes nothing."""
+    out, _ = baseline
+    if "wake" not in read_result(out)[0]:
+        pytest.skip("the study configuration does not use a vortex wake")
+    edit_yaml(
+        config_copy,
+        lambda d: d["analysis"]["free_wake"].update(azimuth_step_deg=30.0, near_wake_age_deg=30.0),
+    )
+    res_file = tmp_path / "r.h5"
+    res = run("trim", config_copy, "--profile", "quick", "--from", out, "-o", res_file)
+    _refused(res, res_file, match="wake geometry does not fit")
+    assert str(out) in res.stderr

@@ -101,17 +101,24 @@ def test_rollup_is_continuous_through_a_zero_crossing():
         G_prev, rad_prev = G, rad
 
 
-def test_rollup_derivative_matches_finite_differences():
+@pytest.mark.parametrize("dual_peak", [True, False])
+def test_rollup_derivative_matches_finite_differences(dual_peak):
+    """d(ring circulations)/d Gamma against central differences of rollup, on uniform panels
+    and on tip-clustered (cosine) panels, where the single-pair rule's sign (that of the net
+    circulation int Gamma dr) differs from that of the plain sum of the panel values."""
     rng = np.random.default_rng(3)
     r, edges = _stations()
-    for _ in range(20):
-        g = rng.normal(5.0, 8.0, size=r.size)
-        d = rollup_derivative(g)
-        for j in range(r.size):
-            e = np.zeros(r.size)
-            e[j] = 1e-6
-            fd = (rollup(g + e, edges)[0] - rollup(g - e, edges)[0]) / 2e-6
-            assert fd == pytest.approx(d[:, j], abs=1e-6)
+    s = np.sin(0.5 * np.pi * np.linspace(0.0, 1.0, r.size + 1))
+    cos_edges = edges[0] + (edges[-1] - edges[0]) * s
+    for ed in (edges, cos_edges):
+        for _ in range(20):
+            g = rng.normal(0.5, 8.0, size=r.size)
+            d = rollup_derivative(g, ed, dual_peak)
+            for j in range(r.size):
+                e = np.zeros(r.size)
+                e[j] = 1e-6
+                gp, gm = rollup(g + e, ed, dual_peak)[0], rollup(g - e, ed, dual_peak)[0]
+                assert (gp - gm) / 2e-6 == pytest.approx(d[:, j], abs=1e-6)
 
 
 def test_edges_from_uniform_midpoints_are_exact():

@@ -393,7 +393,8 @@ class _VortexWake(InflowModel):
                 )
         return n_psi // n_wb
 
-    def _compatible(self, geom: WakeGeometry, inp: InflowInput) -> bool:
+    def compatible(self, geom: WakeGeometry, inp: InflowInput) -> bool:
+        """Whether ``geom`` fits this model's layout and the rotors and azimuth grid of ``inp``."""
         rot = tuple((r.rotation_sign, r.hub_z, r.radius, r.omega, r.n_blades) for r in inp.rotors)
         return (
             geom.rotors == rot
@@ -649,7 +650,7 @@ class _VortexWake(InflowModel):
         """
         c = self._check_grid(inp)
         geom = self.geometry
-        if geom is not None and not self._compatible(geom, inp):
+        if geom is not None and not self.compatible(geom, inp):
             raise InputError(
                 "the frozen wake geometry was built for other rotors, another wake layout or "
                 "another azimuth origin",
@@ -770,7 +771,8 @@ class _VortexWake(InflowModel):
             vals.append(np.full(b.shape, float(s)))
             off += nb * n_r * n_psi
             # rolled-up values (nb, n_q, n_psi): derivative over the stations
-            dG = rollup_derivative(np.moveaxis(rot.circulation, 1, 2), self.dual_peak)
+            edges = edges_from_stations(inp.r) * rot.radius
+            dG = rollup_derivative(np.moveaxis(rot.circulation, 1, 2), edges, self.dual_peak)
             bb, tt, qq, jj = np.nonzero(dG)  # dG: (nb, n_psi, n_q, n_r)
             rows.append(off + (bb * n_q + qq) * n_psi + tt)
             cols.append(base0 + jj * n_psi + (tt + bb * step) % n_psi)
@@ -958,7 +960,7 @@ class _VortexWake(InflowModel):
         """
         self._check_grid(inp)
         rigid = self.rigid_geometry(inp)
-        if start is not None and self._compatible(start, inp):
+        if start is not None and self.compatible(start, inp):
             far = [f.copy() for f in start.far]
             for X, Xr in zip(far, rigid.far, strict=True):
                 X[:, :, 0] = Xr[:, :, 0]  # release points of this loading
@@ -969,7 +971,7 @@ class _VortexWake(InflowModel):
         omega_rel = self.relaxation_factor
         history: list[float] = []
         v_end = [np.asarray(v) for v in rigid.end_velocity]
-        if start is not None and self._compatible(start, inp):
+        if start is not None and self.compatible(start, inp):
             v_end = [np.asarray(v) for v in start.end_velocity]
         # release weights of the last free nodes (node (k, nf) was released at k - nf)
         w_end = [w[:, (np.arange(self._n_wb) - nf) % self._n_wb] for w in rigid.weight]

@@ -73,6 +73,18 @@ def edges_from_stations(r: np.ndarray) -> np.ndarray:
     return np.concatenate([[max(first, 0.0)], mid, [last]])
 
 
+def _trailed(part):
+    """Trailed vorticity Gamma_{e-1} - Gamma_e at the n_r + 1 panel edges, shape (n, n_r + 1)."""
+    n = part.shape[0]
+    padded = np.concatenate([np.zeros((n, 1)), part, np.zeros((n, 1))], axis=1)
+    return padded[:, :-1] - padded[:, 1:]
+
+
+def _net_sign(gam, edges):
+    """Sign (n,) of the net circulation int Gamma dr of each row (the single-pair rule)."""
+    return np.where(gam @ np.diff(edges) < 0.0, -1.0, 1.0)
+
+
 def rollup(gamma, edges, dual_peak: bool = True):
     """Split bound circulation into rolled-up vortex pairs (the dual-peak rule).
 
@@ -133,11 +145,9 @@ def rollup(gamma, edges, dual_peak: bool = True):
     shape = g_in.shape[:-1]
     n_r = g_in.shape[-1]
     gam = g_in.reshape(-1, n_r)
-    n = gam.shape[0]
 
     def pair(part):
-        padded = np.concatenate([np.zeros((n, 1)), part, np.zeros((n, 1))], axis=1)
-        gt = padded[:, :-1] - padded[:, 1:]  # trailed vorticity at the edges
+        gt = _trailed(part)
         falls = np.maximum(gt, 0.0)
         rises = np.maximum(-gt, 0.0)
         t = falls.sum(axis=1)
@@ -156,15 +166,14 @@ def rollup(gamma, edges, dual_peak: bool = True):
         radius = np.stack([r_root, r_main, r_nin, r_nout], axis=-1)
     else:
         # sum of the falls of the signed loading; sign of the net circulation
-        width = np.diff(edges)
-        sigma = np.where(gam @ width < 0.0, -1.0, 1.0)
+        sigma = _net_sign(gam, edges)
         t, r_root, r_main = pair(sigma[:, None] * gam)
         G = (sigma * t)[:, None]
         radius = np.stack([r_root, r_main], axis=-1)
     return G.reshape(*shape, G.shape[-1]), radius.reshape(*shape, radius.shape[-1])
 
 
-def rollup_derivative(gamma, dual_peak: bool = True) -> np.ndarray:
+def rollup_derivative(gamma, edges, dual_peak: bool = True) -> np.ndarray:
     """Derivative of the ring circulations of :func:`rollup` with respect to Gamma.
 
     The sums of falls are piecewise linear in Gamma: d T / d Gamma_j =
@@ -174,20 +183,22 @@ def rollup_derivative(gamma, dual_peak: bool = True) -> np.ndarray:
     Parameters
     ----------
     gamma : array_like, shape (..., n_r)
+    edges : array_like, shape (n_r + 1,)
+        Panel edges, as for :func:`rollup` (the single-pair rule's sign).
+    dual_peak : bool
 
     Returns
     -------
     ndarray, shape (..., n_pairs, n_r)
     """
     g = np.asarray(gamma, dtype=float)
+    edges = np.asarray(edges, dtype=float)
     shape = g.shape[:-1]
     n_r = g.shape[-1]
     gam = g.reshape(-1, n_r)
-    n = gam.shape[0]
 
     def fall_diff(part):
-        padded = np.concatenate([np.zeros((n, 1)), part, np.zeros((n, 1))], axis=1)
-        fall = (padded[:, :-1] - padded[:, 1:]) > 0.0  # (n, n_r + 1)
+        fall = _trailed(part) > 0.0  # (n, n_r + 1)
         return fall[:, 1:].astype(float) - fall[:, :-1].astype(float)  # (n, n_r)
 
     if dual_peak:
@@ -195,7 +206,7 @@ def rollup_derivative(gamma, dual_peak: bool = True) -> np.ndarray:
         d1 = fall_diff(np.maximum(-gam, 0.0)) * (gam < 0.0)
         out = np.stack([d0, d1], axis=1)
     else:
-        sigma = np.where(gam.sum(axis=1) < 0.0, -1.0, 1.0)
+        sigma = _net_sign(gam, edges)
         out = fall_diff(sigma[:, None] * gam)[:, None, :]
     return out.reshape(*shape, out.shape[1], n_r)
 

@@ -607,6 +607,8 @@ class AndersonMixer:
     point is the fixed point of G; only the path changes.  Each block of the
     state (modes of a rotor, inflow of a rotor) is scaled by its largest
     magnitude at the first mixed iterate, the scale of the convergence test.
+    A safeguard restarts the history when the change ``change`` given to
+    :meth:`mix` exceeds twice its best since the last restart.
     """
 
     def __init__(self, depth: int, rcond: float = 1e-3):
@@ -619,11 +621,17 @@ class AndersonMixer:
         self._scales = None
         self.best = np.inf
 
-    def mix(self, xs, gs, n_first):
+    def mix(self, xs, gs, n_first, change=None):
         """Next iterate from the blocks ``xs`` (x_k) and ``gs`` (G(x_k)).
 
-        Returns the mixed blocks split as (first ``n_first``, rest).
+        ``change`` is the iteration's measure of |G(x_k) - x_k| for the
+        restart safeguard (None: no safeguard).  Returns the mixed blocks split
+        as (first ``n_first``, rest).
         """
+        if change is not None:
+            if change > 2.0 * self.best:
+                self.reset()
+            self.best = min(self.best, change)
         if self._scales is None:
             self._scales = [max(float(np.max(np.abs(g))), 1e-12) for g in gs]
         g = np.concatenate([b.ravel() / c for b, c in zip(gs, self._scales, strict=True)])
@@ -754,10 +762,7 @@ def solve_periodic(
         if res < settings.tolerance:
             qs, lam = new_qs, lam_new
         elif depth and getattr(inflow, "stationary", True):
-            if res > 2.0 * mixer.best:
-                mixer.reset()  # a safeguard: restart when the residual grew well past its best
-            mixer.best = min(mixer.best, res)
-            qs, lam = mixer.mix(qs + lam, new_qs + lam_new, len(qs))
+            qs, lam = mixer.mix(qs + lam, new_qs + lam_new, len(qs), change=res)
         else:
             mixer.reset()
             qs, lam = new_qs, lam_new
