@@ -61,10 +61,11 @@ def test_dry_run_shows_the_lc_chain_with_its_static_iteration_count(work):
     assert jobs["fig9_ca_point"] == 3 and jobs["fig9_table"] == 1
     # the frozen-delta offline identification of both models: 4 sweep cases, 2 combinations
     assert jobs["sweep_case"] == 2 * 4 and jobs["identify"] == 2 and jobs["openloop"] == 2 * 2
-    # the closed loop of the lc model is not built on the coupling yet: the ca model's only
     # one chain summary per model: the ca chain and the lc chain (hifi in the loop)
     assert jobs["closed_loop_chain"] == 2
     assert jobs["lc_closed_loop_start"] == 1
+    # results/{profile}/summary.csv: a table per model, merged
+    assert jobs["model_summary_table"] == 2 and jobs["study_summary"] == 1
 
 
 def test_fig9_chains_record_failures_and_the_study_chain_does_not(work):

@@ -312,10 +312,10 @@ rule model_summary_table:
         " --reference {input.reference} -o {output.csv} --json {output.json} > {log} 2>&1"
 
 
-# The models whose whole study (closed loop, summary, report) the workflow builds: the ca
-# models; an lc model's closed loop with the hifi in the loop is not built yet, its line ends
-# at the frozen-delta identification and open loop (workflow/rules/coupling.smk, LC_OUTPUTS).
-STUDY_MODELS = [m for m in MODELS if CONTROL.models[m].aerodynamics == "ca"]
+# The models whose tables results/{profile}/summary.csv merges: every model, the ca models and
+# the lc models (whose closed loop runs the hifi in the loop, workflow/rules/lc_closed_loop.smk),
+# one row per model and combination beside the seed's values.
+STUDY_MODELS = list(MODELS)
 
 
 rule study_summary:
