@@ -297,3 +297,44 @@ def test_lc_loop_of_the_cli_builds_the_configured_hifi():
     assert type(loop.hifi).__module__.startswith("rotorcore.hifi")
     assert lc["hifi"]["solver"] == "vortex_particle"
     assert loop.relaxation == pytest.approx(lc["coupling"]["relaxation"])
+
+
+# --------------------------------------------------------------------------- zero delta under IBC
+@pytest.mark.integration  # full trims: the integration tier
+def test_lifting_line_as_the_hifi_gives_zero_delta_under_ibc():
+    """The lifting line as the "hifi" on a CA motion with IBC: the delta is zero.
+
+    Reference: the two are the same function of the same motion and inflow (test_coupling.py,
+    without IBC), so any non-zero delta under IBC would be a convention slip (pitch, azimuth,
+    blade numbering or rotation sense of the IBC motion) between the seam motion the hifi is
+    given and the motion the CA's own airloads came from.
+    """
+    import test_coupling as tc
+
+    from rotorcore.ca import build_ca
+    from rotorcore.ca.service import trim_case
+    from rotorcore.control.vector import IbcInput
+    from rotorcore.coupling import build_hifi
+    from rotorcore.coupling.closed_loop import LcLoop, hifi_revolution
+    from rotorcore.coupling.loose import difference
+    from rotorcore.model import load_study
+
+    study = load_study(CONFIG / "config.yaml", overrides={"profile": "quick"})
+    ca = build_ca(study, study.study_condition, settings=tc.CA)
+    loop = LcLoop(build_hifi(study, ca, "lifting_line"), tc.CA)
+    hs = study.control.harmonics
+    base = trim_case(study, settings=tc.CA)
+    base.raise_for_status()
+    ibc = IbcInput.from_degrees({3: (1.0, 246.5), 2: (0.5, 30.0), 4: (0.5, 120.0)}, hs)
+    res = trim_case(study, ibc=ibc, start=base, settings=tc.CA)
+    res.raise_for_status()
+    f_hifi, f_ca, _ = hifi_revolution(study, loop, res, None, None)
+    delta = difference(f_hifi, f_ca)
+    for rot_ca, rot_d in zip(f_ca, delta, strict=True):
+        scale = np.max(np.abs(rot_ca.normal))
+        for f in ("normal", "chord_force", "moment"):
+            assert np.max(np.abs(getattr(rot_d, f))) < 1e-10 * scale, f
+    # the IBC changed the airloads by more than round-off (not a check of an unchanged motion)
+    f0 = [a.airloads for a in base.trim.solution.aero]
+    for a, b in zip(f_ca, f0, strict=True):
+        assert np.max(np.abs(a.normal - b.normal)) > 1e-3 * np.max(np.abs(b.normal))
