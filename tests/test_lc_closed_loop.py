@@ -338,3 +338,35 @@ def test_lifting_line_as_the_hifi_gives_zero_delta_under_ibc():
     f0 = [a.airloads for a in base.trim.solution.aero]
     for a, b in zip(f_ca, f0, strict=True):
         assert np.max(np.abs(a.normal - b.normal)) > 1e-3 * np.max(np.abs(b.normal))
+
+
+def test_fixed_point_of_a_gradient_loop_with_a_model_that_is_not_the_plant():
+    """tools/lc_ibc_sensitivity.py's stationary point of the projected gradient loop.
+
+    References: with the model equal to the plant it is the optimum of seed eq. 7 (the
+    authority-constrained optimum of rotorcore.control.optimal, a KKT solve); with another
+    plant it is the limit of the study's own update rule (seed eq. 12) iterated on that plant.
+    """
+    sys.path.insert(0, str(ROOT / "tools"))
+    from lc_ibc_sensitivity import fixed_point
+
+    from rotorcore.control.closed_loop import gradient_update
+    from rotorcore.control.optimal import open_loop_optimum
+    from rotorcore.control.weights import ControlWeights
+
+    rng = np.random.default_rng(3)
+    t_model = 3.0 * rng.normal(size=(12, 2))
+    t_plant = t_model + rng.normal(size=(12, 2))
+    z_b = 0.1 * rng.normal(size=12)
+    w = ControlWeights.build(2, w_z=np.array([0.5, 0, 1, 0, 1, 0] * 2), w_theta=1e-4)
+    for a_max in (1.0, 0.01):  # the second is active
+        opt = open_loop_optimum(t_model, z_b, w, harmonics=(3,), a_max=a_max)
+        th = fixed_point(t_model, t_model, z_b, w, a_max)
+        np.testing.assert_allclose(th, opt.theta, atol=1e-8)
+        g = t_model.T @ w.w_z @ t_plant + w.w_theta
+        alpha = 0.5 / np.max(np.abs(np.linalg.eigvals(g)))  # inside the loop's bound
+        th_p = np.zeros(2)
+        for _ in range(4000):
+            th_p = gradient_update(t_model, z_b + t_plant @ th_p, th_p, None, weights=w,
+                                   alpha=alpha, a_max=[a_max])  # fmt: skip
+        np.testing.assert_allclose(fixed_point(t_model, t_plant, z_b, w, a_max), th_p, atol=1e-9)
