@@ -297,3 +297,76 @@ def test_lc_loop_of_the_cli_builds_the_configured_hifi():
     assert type(loop.hifi).__module__.startswith("rotorcore.hifi")
     assert lc["hifi"]["solver"] == "vortex_particle"
     assert loop.relaxation == pytest.approx(lc["coupling"]["relaxation"])
+
+
+# --------------------------------------------------------------------------- zero delta under IBC
+@pytest.mark.integration  # full trims: the integration tier
+def test_lifting_line_as_the_hifi_gives_zero_delta_under_ibc():
+    """The lifting line as the "hifi" on a CA motion with IBC: the delta is zero.
+
+    Reference: the two are the same function of the same motion and inflow (test_coupling.py,
+    without IBC), so any non-zero delta under IBC would be a convention slip (pitch, azimuth,
+    blade numbering or rotation sense of the IBC motion) between the seam motion the hifi is
+    given and the motion the CA's own airloads came from.
+    """
+    import test_coupling as tc
+
+    from rotorcore.ca import build_ca
+    from rotorcore.ca.service import trim_case
+    from rotorcore.control.vector import IbcInput
+    from rotorcore.coupling import build_hifi
+    from rotorcore.coupling.closed_loop import LcLoop, hifi_revolution
+    from rotorcore.coupling.loose import difference
+    from rotorcore.model import load_study
+
+    study = load_study(CONFIG / "config.yaml", overrides={"profile": "quick"})
+    ca = build_ca(study, study.study_condition, settings=tc.CA)
+    loop = LcLoop(build_hifi(study, ca, "lifting_line"), tc.CA)
+    hs = study.control.harmonics
+    base = trim_case(study, settings=tc.CA)
+    base.raise_for_status()
+    ibc = IbcInput.from_degrees({3: (1.0, 246.5), 2: (0.5, 30.0), 4: (0.5, 120.0)}, hs)
+    res = trim_case(study, ibc=ibc, start=base, settings=tc.CA)
+    res.raise_for_status()
+    f_hifi, f_ca, _ = hifi_revolution(study, loop, res, None, None)
+    delta = difference(f_hifi, f_ca)
+    for rot_ca, rot_d in zip(f_ca, delta, strict=True):
+        scale = np.max(np.abs(rot_ca.normal))
+        for f in ("normal", "chord_force", "moment"):
+            assert np.max(np.abs(getattr(rot_d, f))) < 1e-10 * scale, f
+    # the IBC changed the airloads by more than round-off (not a check of an unchanged motion)
+    f0 = [a.airloads for a in base.trim.solution.aero]
+    for a, b in zip(f_ca, f0, strict=True):
+        assert np.max(np.abs(a.normal - b.normal)) > 1e-3 * np.max(np.abs(b.normal))
+
+
+def test_fixed_point_of_a_gradient_loop_with_a_model_that_is_not_the_plant():
+    """tools/lc_ibc_sensitivity.py's stationary point of the projected gradient loop.
+
+    References: with the model equal to the plant it is the optimum of seed eq. 7 (the
+    authority-constrained optimum of rotorcore.control.optimal, a KKT solve); with another
+    plant it is the limit of the study's own update rule (seed eq. 12) iterated on that plant.
+    """
+    sys.path.insert(0, str(ROOT / "tools"))
+    from lc_ibc_sensitivity import fixed_point
+
+    from rotorcore.control.closed_loop import gradient_update
+    from rotorcore.control.optimal import open_loop_optimum
+    from rotorcore.control.weights import ControlWeights
+
+    rng = np.random.default_rng(3)
+    t_model = 3.0 * rng.normal(size=(12, 2))
+    t_plant = t_model + rng.normal(size=(12, 2))
+    z_b = 0.1 * rng.normal(size=12)
+    w = ControlWeights.build(2, w_z=np.array([0.5, 0, 1, 0, 1, 0] * 2), w_theta=1e-4)
+    for a_max in (1.0, 0.01):  # the second is active
+        opt = open_loop_optimum(t_model, z_b, w, harmonics=(3,), a_max=a_max)
+        th = fixed_point(t_model, t_model, z_b, w, a_max)
+        np.testing.assert_allclose(th, opt.theta, atol=1e-8)
+        g = t_model.T @ w.w_z @ t_plant + w.w_theta
+        alpha = 0.5 / np.max(np.abs(np.linalg.eigvals(g)))  # inside the loop's bound
+        th_p = np.zeros(2)
+        for _ in range(4000):
+            th_p = gradient_update(t_model, z_b + t_plant @ th_p, th_p, None, weights=w,
+                                   alpha=alpha, a_max=[a_max])  # fmt: skip
+        np.testing.assert_allclose(fixed_point(t_model, t_plant, z_b, w, a_max), th_p, atol=1e-9)
