@@ -51,6 +51,7 @@ def test_particle_interaction_matches_numpy_and_finite_differences():
     u, st, om = particle_interaction(x, a, s)
     uref = np.zeros((30, 3))
     sref = np.zeros((30, 3))
+    tref = np.zeros((30, 3))
     oref = np.zeros((30, 3))
     for p in range(30):
         for q in range(30):
@@ -69,10 +70,26 @@ def test_particle_interaction_matches_numpy_and_finite_differences():
                 um = _g((r - e) @ (r - e), sig2) * np.cross(a[q], r - e)
                 grad[:, j] = (up - um) / (2 * h) / (4 * np.pi)
             sref[p] += grad @ a[p]
+            tref[p] += grad.T @ a[p]
             oref[p] += a[q] * 15 / (8 * np.pi) * sig2**2 / (rr + sig2) ** 3.5
     np.testing.assert_allclose(u, uref, rtol=1e-11, atol=1e-13)
     np.testing.assert_allclose(st, sref, rtol=1e-6, atol=1e-8)
     np.testing.assert_allclose(om, oref, rtol=1e-11, atol=1e-13)
+    # the transposed scheme (grad u)^T alpha_p (Winckelmans & Leonard 1993)
+    _, st_t, _ = particle_interaction(x, a, s, transposed=True)
+    np.testing.assert_allclose(st_t, tref, rtol=1e-6, atol=1e-8)
+
+
+def test_transposed_stretching_conserves_total_vorticity():
+    """Winckelmans & Leonard (1993): the pair terms of the transposed scheme are antisymmetric,
+    so sum_p (grad u)^T alpha_p = 0 exactly (d/dt of the total vorticity, zero for a field of
+    closed vortex lines); the classical scheme's sum is not zero for a discrete field."""
+    x, a, s = _particles(50)
+    _, st_c, _ = particle_interaction(x, a, s)
+    _, st_t, _ = particle_interaction(x, a, s, transposed=True)
+    scale = np.abs(st_t).sum()
+    assert np.max(np.abs(st_t.sum(axis=0))) < 1e-13 * scale
+    assert np.max(np.abs(st_c.sum(axis=0))) > 1e-3 * scale
 
 
 def test_particle_vorticity_integrates_to_alpha():

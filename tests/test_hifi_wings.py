@@ -142,6 +142,32 @@ def test_kelvin_bound_plus_shed_is_zero():
     assert len(st.x) > 0 and np.max(np.abs(st.shed)) > 0.1 * scale
 
 
+def test_transposed_stretching_and_conservative_relaxation_keep_kelvin():
+    """Kelvin's theorem for the whole field (lattice + particles + removed): its total vector
+    vorticity is zero for a start from rest. Stretching and Pedrizzetti's relaxation change
+    the particles' sum of alpha; with the transposed scheme and the conservative relaxation
+    the particle-particle part keeps it, so the total stays at the size of the lattice's
+    stretching of the particles (a small part) instead of the classical scheme's."""
+    tot = {}
+    for tr in (False, True):
+        s = HifiSettings(
+            dt=0.1,
+            near_wake_rows=2,
+            stretching=True,
+            relaxation=0.3,
+            viscosity=1e-4,
+            transposed_stretching=tr,
+            conservative_relaxation=tr,
+        )
+        sol = _wing(4, "rect", n_chord=2, n_span=8, settings=s)[0]
+        st = sol.initial_state()
+        for _ in range(16):
+            st, _ = sol.step(st)
+        v, scale = sol.total_vorticity(st)
+        tot[tr] = np.linalg.norm(v) / scale
+    assert tot[True] < 0.1 * tot[False]
+
+
 def test_restart_equals_single_run():
     sol = _free_wing()
     st_a, loads_a = sol.run(14)

@@ -8,7 +8,8 @@ an impulsive start (Katz & Plotkin 2001, sec. 13.12):
    velocity u = V_inf + u_lattice + u_particles (explicit Euler). Particles
    carry vector circulation alpha_p and core sigma_p; they are stretched,
    d alpha_p / dt = (alpha_p . grad) u (classical scheme, Winckelmans &
-   Leonard 1993), their cores spread viscously, d sigma^2 / dt = 2 nu
+   Leonard 1993; or the transposed (grad u)^T alpha_p), their cores
+   spread viscously, d sigma^2 / dt = 2 nu
    (core spreading, Leonard 1980), and the field is relaxed toward
    div omega = 0 (Pedrizzetti 1992). Particles leaving the box are removed
    and counted.
@@ -125,8 +126,16 @@ class HifiSettings:
     viscosity : float (m^2/s)
         Effective (turbulent) kinematic viscosity of the core spreading.
     stretching : bool
+    transposed_stretching : bool
+        False: the classical stretching scheme d alpha_p / dt = (alpha_p . grad) u;
+        True: the transposed scheme d alpha_p / dt = (grad u)^T alpha_p, whose
+        particle-particle terms conserve the particles' total vorticity exactly
+        (Winckelmans & Leonard 1993; docs/hifi.md, "Stretching scheme").
     relaxation : float
         Pedrizzetti relaxation factor per step (0 disables).
+    conservative_relaxation : bool
+        True: the change of the particles' total vorticity by the relaxation is
+        removed again, in proportion to |alpha_p| (docs/hifi.md, "Stretching scheme").
     box : tuple of 6 floats or None (m)
         (x_min, x_max, y_min, y_max, z_min, z_max) of the hub frame; particles
         outside are removed.
@@ -166,7 +175,9 @@ class HifiSettings:
     max_subdivisions: int = 3
     viscosity: float = 0.0
     stretching: bool = True
+    transposed_stretching: bool = False
     relaxation: float = 0.0
+    conservative_relaxation: bool = False
     box: tuple | None = None
     max_particles: int = 200_000
     free_wake: bool = True
@@ -569,8 +580,23 @@ class VortexSolver:
             un = segment_velocity(nodes, Aseg, Bseg, gseg, dseg, ncore) + self.vinf
         if npart and s.free_wake:
             un += particle_velocity(nodes, st.x, st.alpha, st.sigma)
-            up, stretch, omega = particle_interaction(st.x, st.alpha, st.sigma)
-            if s.stretching:
+            up, stretch, omega = particle_interaction(
+                st.x, st.alpha, st.sigma, s.stretching and s.transposed_stretching
+            )
+            if s.stretching and s.transposed_stretching:
+                # the lattice's velocity at the particles and at x -+ h e_k (k = x, y, z):
+                # (grad u)^T alpha by central differences, in one kernel call over 7 N targets
+                h = 0.25 * st.sigma[:, None]
+                eye = np.eye(3)
+                tg = [st.x] + [st.x + sg * h * eye[k] for k in range(3) for sg in (1.0, -1.0)]
+                us = segment_velocity(np.concatenate(tg), Aseg, Bseg, gseg, dseg).reshape(
+                    7, npart, 3
+                )
+                up = up + us[0] + self.vinf
+                for k in range(3):
+                    du = (us[1 + 2 * k] - us[2 + 2 * k]) / (2.0 * h)
+                    stretch[:, k] += np.sum(st.alpha * du, axis=1)
+            elif s.stretching:
                 # the lattice's velocity at the particles and at x -+ h alpha/|alpha| (its
                 # stretching by central differences) in one kernel call over 3 N targets
                 amag = np.linalg.norm(st.alpha, axis=1)
@@ -593,7 +619,14 @@ class VortexSolver:
                 am = np.linalg.norm(alpha, axis=1)
                 ok = om > 0
                 f = s.relaxation
+                before = alpha.sum(axis=0)
                 alpha[ok] = (1 - f) * alpha[ok] + f * (am[ok] / om[ok])[:, None] * omega[ok]
+                if s.conservative_relaxation:
+                    # the relaxation keeps |alpha_p| but turns alpha_p toward omega(x_p), which
+                    # changes the particles' total vorticity; that change is taken back from
+                    # the particles in proportion to |alpha_p|, so that sum alpha_p is kept
+                    am1 = np.linalg.norm(alpha, axis=1)
+                    alpha -= np.outer(am1 / am1.sum(), alpha.sum(axis=0) - before)
         elif s.free_wake:
             x = st.x.copy()
             alpha = st.alpha.copy()

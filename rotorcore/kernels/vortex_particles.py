@@ -133,7 +133,7 @@ def particle_velocity_kernel_serial(tx, ty, tz, px, py, pz, ax, ay, az, sig, tsi
 
 
 @njit(inline="always", fastmath=True, cache=True)
-def _interaction_row(out, p, px, py, pz, ax, ay, az, s2):
+def _interaction_row(out, p, px, py, pz, ax, ay, az, s2, transposed):
     """Velocity, stretching and vorticity of every particle at particle p (row p)."""
     xp = px[p]
     yp = py[p]
@@ -174,10 +174,17 @@ def _interaction_row(out, p, px, py, pz, ax, ay, az, s2):
         u0 += g * cx
         u1 += g * cy
         u2 += g * cz
-        dp = 2.0 * gp * (apx * rx + apy * ry + apz * rz)
-        t0 += g * (aqy * apz - aqz * apy) + dp * cx
-        t1 += g * (aqz * apx - aqx * apz) + dp * cy
-        t2 += g * (aqx * apy - aqy * apx) + dp * cz
+        if transposed:
+            # (grad u)^T alpha_p = g alpha_p x alpha_q + 2 g' (alpha_p . (alpha_q x r)) r
+            tp = 2.0 * gp * (apx * cx + apy * cy + apz * cz)
+            t0 += g * (apy * aqz - apz * aqy) + tp * rx
+            t1 += g * (apz * aqx - apx * aqz) + tp * ry
+            t2 += g * (apx * aqy - apy * aqx) + tp * rz
+        else:
+            dp = 2.0 * gp * (apx * rx + apy * ry + apz * rz)
+            t0 += g * (aqy * apz - aqz * apy) + dp * cx
+            t1 += g * (aqz * apx - aqx * apz) + dp * cy
+            t2 += g * (aqx * apy - aqy * apx) + dp * cz
         w0 += zeta * aqx
         w1 += zeta * aqy
         w2 += zeta * aqz
@@ -193,34 +200,39 @@ def _interaction_row(out, p, px, py, pz, ax, ay, az, s2):
 
 
 @njit(parallel=True, fastmath=True, cache=True)
-def particle_interaction_kernel(px, py, pz, ax, ay, az, sig):
-    """Velocity, classical stretching and vorticity of N particles on themselves.
+def particle_interaction_kernel(px, py, pz, ax, ay, az, sig, transposed=False):
+    """Velocity, stretching and vorticity of N particles on themselves.
 
     Parameters
     ----------
     px, py, pz, ax, ay, az, sig : ndarray, shape (N,)
         Positions (m), vector circulations (m^3/s), core radii (m).
+    transposed : bool
+        False: the classical stretching (alpha_p . grad) u; True: the transposed
+        scheme (grad u)^T alpha_p, whose pair terms are antisymmetric, so that the
+        particles' total vorticity sum alpha_p is conserved exactly
+        (Winckelmans & Leonard 1993).
 
     Returns
     -------
     out : ndarray, shape (N, 9)
-        Columns 0-2 velocity u (m/s), 3-5 stretching (alpha_p . grad) u
-        (m^3/s^2), 6-8 vorticity omega (1/s) of the particle field at x_p.
+        Columns 0-2 velocity u (m/s), 3-5 stretching (m^3/s^2), 6-8 vorticity
+        omega (1/s) of the particle field at x_p.
     """
     s2 = _squares(sig)
     out = np.zeros((px.shape[0], 9))
     for p in prange(px.shape[0]):
-        _interaction_row(out, p, px, py, pz, ax, ay, az, s2)
+        _interaction_row(out, p, px, py, pz, ax, ay, az, s2, transposed)
     return out
 
 
 @njit(fastmath=True, cache=True)
-def particle_interaction_kernel_serial(px, py, pz, ax, ay, az, sig):
+def particle_interaction_kernel_serial(px, py, pz, ax, ay, az, sig, transposed=False):
     """Single-threaded :func:`particle_interaction_kernel` (small problems)."""
     s2 = _squares(sig)
     out = np.zeros((px.shape[0], 9))
     for p in range(px.shape[0]):
-        _interaction_row(out, p, px, py, pz, ax, ay, az, s2)
+        _interaction_row(out, p, px, py, pz, ax, ay, az, s2, transposed)
     return out
 
 
@@ -258,7 +270,7 @@ def particle_velocity(targets, x, alpha, sigma, target_sigma=0.0):
     return k(*t, *p, *a, s, ts)
 
 
-def particle_interaction(x, alpha, sigma):
+def particle_interaction(x, alpha, sigma, transposed=False):
     """Velocity, stretching and vorticity of particles on themselves.
 
     Parameters
@@ -266,12 +278,15 @@ def particle_interaction(x, alpha, sigma):
     x : ndarray, shape (N, 3) (m)
     alpha : ndarray, shape (N, 3) (m^3/s)
     sigma : ndarray, shape (N,) (m)
+    transposed : bool
+        Stretching scheme: classical (False) or transposed (True).
 
     Returns
     -------
     u : ndarray, shape (N, 3) (m/s)
     stretch : ndarray, shape (N, 3) (m^3/s^2)
-        Classical stretching (alpha_p . grad) u_particles.
+        Classical stretching (alpha_p . grad) u_particles, or the transposed
+        (grad u_particles)^T alpha_p.
     omega : ndarray, shape (N, 3) (1/s)
     """
     if len(x) == 0:
@@ -285,5 +300,5 @@ def particle_interaction(x, alpha, sigma):
         if len(x) ** 2 >= PARALLEL_MIN_INTERACTIONS
         else particle_interaction_kernel_serial
     )
-    out = k(*p, *a, s)
+    out = k(*p, *a, s, bool(transposed))
     return out[:, 0:3], out[:, 3:6], out[:, 6:9]
