@@ -68,7 +68,11 @@ import numpy as np
 
 from rotorcore.aero.unsteady import LeishmanBeddoes, UnsteadyLoads
 from rotorcore.errors import ConvergenceError, InputError
-from rotorcore.kernels.dynamic_stall import dynamic_stall_march
+from rotorcore.kernels.dynamic_stall import (
+    SEPARATED_OUTPUTS,
+    dynamic_stall_march,
+    separated_flow_kernel,
+)
 
 __all__ = [
     "LB89_NACA0012",
@@ -415,6 +419,41 @@ def separation_data(
     )
 
 
+#: Packed arrays of the compiled pass per (section data, constants), see :func:`_kernel_data`.
+_KERNEL_DATA: dict = {}
+
+
+def _kernel_data(sep, constants):
+    """The arrays of :func:`separated_flow_kernel` for ``sep`` and ``constants`` (cached).
+
+    Returns ``(sep_mach, f_table, a_start, a_step, sep_par, tc_mach, tc_par)``.
+    """
+    key = (id(sep), id(constants))
+    hit = _KERNEL_DATA.get(key)
+    if hit is not None and hit[0] is sep and hit[1] is constants:
+        return hit[2]
+    par = np.ascontiguousarray(
+        np.stack([sep.alpha0, sep.cn_alpha, sep.cn1_pos, sep.cn1_neg, sep.k1, sep.k2]),
+        dtype=float,
+    )
+    tc = np.ascontiguousarray(
+        [getattr(constants, k) for k in ("t_p", "t_f", "t_v", "t_vl", "d_f")], dtype=float
+    )
+    data = (
+        np.ascontiguousarray(sep.mach, dtype=float),
+        np.ascontiguousarray(sep.f, dtype=float),
+        float(sep.alpha[0]),
+        float(sep.alpha[1] - sep.alpha[0]),
+        par,
+        np.ascontiguousarray(constants.mach, dtype=float),
+        tc,
+    )
+    if len(_KERNEL_DATA) > 64:
+        _KERNEL_DATA.clear()
+    _KERNEL_DATA[key] = (sep, constants, data)
+    return data
+
+
 # --------------------------------------------------------------------------- model
 
 
@@ -535,11 +574,10 @@ class DynamicStall:
             att, u, chord, mach, alpha_34, dt, separation, alpha, False, sections
         )
 
-    def _separated(self, att, u, chord, mach, alpha_34, dt, sep, alpha, periodic, sections):
-        shape = att.alpha_e.shape
-        n_t = shape[-1]
-        ae = att.alpha_e.reshape(-1, n_t)
-        n_ch = ae.shape[0]
+    def _rows(self, att, sep, sections):
+        """Section of each channel (validated), shape (n_ch,)."""
+        n_t = att.alpha_e.shape[-1]
+        n_ch = att.alpha_e.size // n_t
         if not isinstance(sep, SeparationData):
             raise InputError("must be a SeparationData instance", key="separation")
         if sections is not None:
@@ -550,7 +588,7 @@ class DynamicStall:
                     key="sections",
                 )
         elif sep.n == n_ch:
-            rows = np.arange(n_ch)
+            rows = np.arange(n_ch, dtype=np.int64)
         elif sep.n == 1:
             rows = np.zeros(n_ch, dtype=np.int64)
         else:
@@ -558,6 +596,52 @@ class DynamicStall:
                 f"separation data for {sep.n} sections, inputs have {n_ch} channels",
                 key="separation",
             )
+        return np.ascontiguousarray(rows, dtype=np.int64)
+
+    def _separated(self, att, u, chord, mach, alpha_34, dt, sep, alpha, periodic, sections):
+        # the compiled pass (kernels/dynamic_stall.py); :meth:`_separated_numpy` is its reference
+        rows = self._rows(att, sep, sections)
+        shape = att.alpha_e.shape
+        n_t = shape[-1]
+        n_ch = rows.size
+
+        def bc(x):
+            x = np.asarray(x, dtype=float)
+            if x.shape != shape:
+                x = np.broadcast_to(x, shape)
+            return np.ascontiguousarray(x.reshape(n_ch, n_t))
+
+        cc = np.asarray(chord, dtype=float)
+        if cc.ndim == len(shape) and cc.ndim > 0 and cc.shape[-1] == 1:
+            cc = cc[..., 0]
+        c = np.ascontiguousarray(np.broadcast_to(cc, shape[:-1]).reshape(n_ch))
+        k = self.constants
+        sep_mach, f_table, a_start, a_step, sep_par, tc_mach, tc_par = _kernel_data(sep, k)
+        fade_lo, fade_hi = (math.radians(x) for x in k.fade_deg)
+        out = separated_flow_kernel(
+            bc(att.alpha_e), bc(att.cn_nc), bc(att.weight), bc(u), bc(mach),
+            bc(alpha_34 if alpha is None else alpha), c, rows, float(dt),
+            float(self.attached.u_min), float(self.attached.mach_max), sep_mach, f_table,
+            a_start, a_step, sep_par, tc_mach, tc_par, float(k.eta), float(k.x_vortex),
+            float(k.m_moment), fade_lo, fade_hi, bool(periodic), self.max_periods, self.tol,
+        )  # fmt: skip
+        periods = int(out[14, :, 0].max()) if out[14].size else 1
+        if periodic and periods >= self.max_periods and self.max_periods > 1:
+            raise ConvergenceError(
+                f"dynamic-stall states not periodic after {periods} periods (tolerance "
+                f"{self.tol:g})",
+                [float(periods)],
+            )
+        res = {name: out[q].reshape(shape) for q, name in enumerate(SEPARATED_OUTPUTS[:-1])}
+        return DynamicStallLoads(attached=att, periods=periods, **res)
+
+    def _separated_numpy(self, att, u, chord, mach, alpha_34, dt, sep, alpha, periodic, sections):
+        """Array form of :meth:`_separated` (the reference of the compiled pass)."""
+        rows = self._rows(att, sep, sections)
+        shape = att.alpha_e.shape
+        n_t = shape[-1]
+        ae = att.alpha_e.reshape(-1, n_t)
+        n_ch = ae.shape[0]
         bc = lambda x: np.ascontiguousarray(  # noqa: E731
             np.broadcast_to(np.asarray(x, dtype=float), shape).reshape(n_ch, n_t)
         )

@@ -89,24 +89,25 @@ def _phi1(x):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _interp_uniform(row, a_start, a_step, a):  # pragma: no cover - compiled
-    n = row.shape[0]
+def _interp_table(f_table, s, row, a_start, a_step, a):  # pragma: no cover - compiled
+    """``f_table[s, row]`` on the uniform grid ``a_start + k a_step`` at ``a`` (held outside)."""
+    n = f_table.shape[2]
     u = (a - a_start) / a_step
     if u <= 0.0:
-        return row[0]
+        return f_table[s, row, 0]
     if u >= n - 1:
-        return row[n - 1]
+        return f_table[s, row, n - 1]
     k = int(u)
     t = u - k
-    return row[k] * (1.0 - t) + row[k + 1] * t
+    return f_table[s, row, k] * (1.0 - t) + f_table[s, row, k + 1] * t
 
 
 @njit(cache=True)
 def _f_at(f_table, s, row, w, a_start, a_step, a):  # pragma: no cover - compiled
     """Separation point at angle ``a``: rows ``row`` and ``row + 1`` of section ``s`` blended."""
-    v = _interp_uniform(f_table[s, row], a_start, a_step, a)
+    v = _interp_table(f_table, s, row, a_start, a_step, a)
     if w > 0.0:
-        v = v * (1.0 - w) + w * _interp_uniform(f_table[s, row + 1], a_start, a_step, a)
+        v = v * (1.0 - w) + w * _interp_table(f_table, s, row + 1, a_start, a_step, a)
     return v
 
 
@@ -200,7 +201,19 @@ def dynamic_stall_march(  # pragma: no cover - compiled
     """
     n_ch, n_t = ds.shape
     out = np.zeros((8, n_ch, n_t))
+    # per-sample values that do not change from one period to the next: the static separation
+    # point at alpha_E and the pressure-lag factors
+    fst_s = np.empty(n_t)
+    ep_s = np.empty(n_t)
+    gp_s = np.empty(n_t)
     for i in range(n_ch):
+        for j in range(n_t):
+            fst_s[j] = _f_at(
+                f_table, sec[i], f_row[i, j], f_w[i, j], a_start, a_step, alpha_e[i, j]
+            )
+            x = ds[i, j] / t_p[i, j]
+            ep_s[j] = math.exp(-x)
+            gp_s[j] = _phi1(x)
         dp = 0.0
         dfd = 0.0
         cnv = 0.0
@@ -227,7 +240,7 @@ def dynamic_stall_march(  # pragma: no cover - compiled
                   tau_keep, s_off)  # fmt: skip
             for j in range(n_t):
                 row, fw = f_row[i, j], f_w[i, j]
-                fst = _f_at(f_table, sec[i], row, fw, a_start, a_step, alpha_e[i, j])
+                fst = fst_s[j]
                 kp = active[i, j]
                 if kp <= 0.0:
                     dp = 0.0
@@ -277,8 +290,7 @@ def dynamic_stall_march(  # pragma: no cover - compiled
                     cv_prev = kp * cv_prev + (1.0 - kp) * cvj
                 h = ds[i, j]
                 # pressure lag
-                x = h / t_p[i, j]
-                dp = dp * math.exp(-x) + (cn_p[i, j] - cnp_prev) * _phi1(x)
+                dp = dp * ep_s[j] + (cn_p[i, j] - cnp_prev) * gp_s[j]
                 cnp_prev = cn_p[i, j]
                 cnpr = cn_p[i, j] - dp
                 # leading-edge separation: the gap g = |C_N'| - C_N1 (C_N1 of the sign of
@@ -391,3 +403,266 @@ def warmup():
         np.zeros((1, 3), dtype=np.int64), z, -1.0, 2.0, o, o, o, o, o, o,
         o, True, 2, 1e-12,
     )  # fmt: skip
+
+
+#: Rows of the output of :func:`separated_flow_kernel`.
+SEPARATED_OUTPUTS = (
+    "dcn", "dcc", "dcm", "dcl", "dcd", "f_sep", "f_static", "f_prime", "cn_prime", "cn1",
+    "cn_vortex", "tau_v", "x_vortex", "weight", "periods",
+)  # fmt: skip
+
+
+@njit(cache=True)
+def _interp_grid(x, xp, fp):  # pragma: no cover - compiled
+    """``numpy.interp(x, xp, fp)`` for one value (the same arithmetic, values held outside)."""
+    n = xp.shape[0]
+    if x < xp[0]:
+        return fp[0]
+    if x > xp[n - 1]:
+        return fp[n - 1]
+    if x == xp[n - 1]:
+        return fp[n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if xp[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    if x == xp[lo]:
+        return fp[lo]
+    slope = (fp[lo + 1] - fp[lo]) / (xp[lo + 1] - xp[lo])
+    r = slope * (x - xp[lo]) + fp[lo]
+    if r != r:
+        r = slope * (x - xp[lo + 1]) + fp[lo + 1]
+        if r != r and fp[lo] == fp[lo + 1]:
+            r = fp[lo]
+    return r
+
+
+@njit(cache=True)
+def _kirchhoff(f):  # pragma: no cover - compiled
+    if f < 0.0:
+        f = 0.0
+    elif f > 1.0:
+        f = 1.0
+    k = 1.0 + math.sqrt(f)
+    return 0.25 * (k * k)
+
+
+@njit(cache=True)
+def separated_flow_kernel(  # pragma: no cover - compiled
+    alpha_e,
+    cn_nc,
+    w_att,
+    u,
+    mach,
+    alpha,
+    chord,
+    sec,
+    dt,
+    u_min,
+    mach_max,
+    sep_mach,
+    f_table,
+    a_start,
+    a_step,
+    sep_par,
+    tc_mach,
+    tc_par,
+    eta,
+    x_vortex,
+    m_moment,
+    fade_lo,
+    fade_hi,
+    periodic,
+    max_periods,
+    tol,
+):
+    """Separated-flow increments of the Leishman-Beddoes model in one pass.
+
+    The per-sample section data and time constants at the sample's Mach number,
+    the fade of the model at large angles, the march of the states
+    (:func:`dynamic_stall_march`) and the increments of the loads, for the
+    channels of :meth:`rotorcore.aero.dynamic_stall.DynamicStall.periodic`; the
+    array form there (``DynamicStall._separated_numpy``) is the reference.
+
+    Parameters
+    ----------
+    alpha_e, cn_nc, w_att : ndarray, shape (n_ch, n_t)
+        Effective angle (rad), non-circulatory normal force and weight of the
+        attached model.
+    u, mach, alpha : ndarray, shape (n_ch, n_t)
+        Onset speed (m/s), Mach number and the angle of the lift/drag axes (rad).
+    chord : ndarray, shape (n_ch,) (m)
+    sec : ndarray of int, shape (n_ch,)
+        Section of each channel in the section data.
+    dt, u_min, mach_max : float
+        Time step (s), onset-speed floor of the rates (m/s), Mach clip.
+    sep_mach : ndarray, shape (n_m,)
+        Mach grid of the section data.
+    f_table : ndarray, shape (n_sec, n_m, n_a)
+        Static separation point on the uniform angle grid ``a_start + k a_step`` (rad).
+    sep_par : ndarray, shape (6, n_sec, n_m)
+        ``alpha_0``, ``C_Nalpha``, ``C_N1`` (positive), ``C_N1`` (negative), ``K_1``, ``K_2``.
+    tc_mach : ndarray, shape (n_c,)
+        Mach grid of the time constants.
+    tc_par : ndarray, shape (5, n_c)
+        ``T_p``, ``T_f``, ``T_v``, ``T_vl``, ``D_f``.
+    eta, x_vortex, m_moment : float
+        Suction recovery, vortex travel, moment exponent.
+    fade_lo, fade_hi : float (rad)
+        ``|alpha_E - alpha_0|`` over which the increments fade out.
+    periodic : bool
+    max_periods : int
+    tol : float
+
+    Returns
+    -------
+    out : ndarray, shape (15, n_ch, n_t)
+        The rows named in :data:`SEPARATED_OUTPUTS` (the periods marched in every
+        entry of the last row).
+    """
+    n_ch, n_t = alpha_e.shape
+    n_m = sep_mach.shape[0]
+    ds = np.empty((n_ch, n_t))
+    cn_p = np.empty((n_ch, n_t))
+    cn_c = np.empty((n_ch, n_t))
+    cna = np.empty((n_ch, n_t))
+    a0 = np.empty((n_ch, n_t))
+    f_row = np.zeros((n_ch, n_t), dtype=np.int64)
+    f_w = np.zeros((n_ch, n_t))
+    c1p = np.empty((n_ch, n_t))
+    c1n = np.empty((n_ch, n_t))
+    k1 = np.empty((n_ch, n_t))
+    k2 = np.empty((n_ch, n_t))
+    tcs = np.empty((5, n_ch, n_t))
+    weight = np.empty((n_ch, n_t))
+    for i in range(n_ch):
+        s = sec[i]
+        for j in range(n_t):
+            m = abs(mach[i, j])
+            if m > mach_max:
+                m = mach_max
+            # bracket of the section data's Mach grid (held outside it)
+            mb = m
+            if mb < sep_mach[0]:
+                mb = sep_mach[0]
+            elif mb > sep_mach[n_m - 1]:
+                mb = sep_mach[n_m - 1]
+            k = 0
+            t = 0.0
+            if n_m > 1:
+                lo = 0
+                hi = n_m
+                while lo < hi:  # searchsorted side="right"
+                    mid = (lo + hi) // 2
+                    if sep_mach[mid] <= mb:
+                        lo = mid + 1
+                    else:
+                        hi = mid
+                k = lo - 1
+                if k < 0:
+                    k = 0
+                elif k > n_m - 2:
+                    k = n_m - 2
+                t = (mb - sep_mach[k]) / (sep_mach[k + 1] - sep_mach[k])
+            f_row[i, j] = k
+            f_w[i, j] = t
+            k_1 = k + 1 if n_m > 1 else k
+            alpha0 = sep_par[0, s, k] * (1.0 - t) + sep_par[0, s, k_1] * t
+            cn_alpha = sep_par[1, s, k] * (1.0 - t) + sep_par[1, s, k_1] * t
+            a0[i, j] = alpha0
+            cna[i, j] = cn_alpha
+            c1p[i, j] = sep_par[2, s, k] * (1.0 - t) + sep_par[2, s, k_1] * t
+            c1n[i, j] = sep_par[3, s, k] * (1.0 - t) + sep_par[3, s, k_1] * t
+            k1[i, j] = sep_par[4, s, k] * (1.0 - t) + sep_par[4, s, k_1] * t
+            k2[i, j] = sep_par[5, s, k] * (1.0 - t) + sep_par[5, s, k_1] * t
+            for q in range(5):
+                tcs[q, i, j] = _interp_grid(m, tc_mach, tc_par[q])
+            da = alpha_e[i, j] - alpha0
+            x = (fade_hi - abs(da)) / (fade_hi - fade_lo)
+            if x < 0.0:
+                x = 0.0
+            elif x > 1.0:
+                x = 1.0
+            weight[i, j] = w_att[i, j] * x * x * (3.0 - 2.0 * x)
+            cc = cn_alpha * da
+            cn_c[i, j] = cc
+            cn_p[i, j] = cc + cn_nc[i, j]
+        for j in range(n_t):
+            u_s = u[i, j] if u[i, j] > u_min else u_min
+            if j > 0:
+                jp = j - 1
+            elif periodic:
+                jp = n_t - 1
+            else:
+                jp = 0
+            u_p = u[i, jp] if u[i, jp] > u_min else u_min
+            ds[i, j] = (u_s + u_p) * dt / chord[i]
+    res = dynamic_stall_march(
+        ds, cn_p, cn_c, cna, a0, alpha_e, f_table, sec, f_row, f_w, a_start, a_step, c1p, c1n,
+        tcs[0], tcs[1], tcs[2], tcs[3], weight, periodic, max_periods, tol,
+    )  # fmt: skip
+    out = np.empty((15, n_ch, n_t))
+    for i in range(n_ch):
+        for j in range(n_t):
+            f2 = res[0, i, j]
+            fst = res[1, i, j]
+            cnv = res[2, i, j]
+            tau = res[3, i, j]
+            cnpr = res[4, i, j]
+            frac = res[5, i, j]
+            cn1 = c1p[i, j] if cnpr >= 0.0 else c1n[i, j]
+            r = tau / tcs[3, i, j]
+            if r < 0.0:
+                r = 0.0
+            elif r > 1.0:
+                r = 1.0
+            x_v = x_vortex * (1.0 - math.cos(math.pi * r)) * frac
+            cc = cn_c[i, j]
+            da = alpha_e[i, j] - a0[i, j]
+            dcn = cc * (_kirchhoff(f2) - _kirchhoff(fst)) + cnv
+            g = abs(cnpr) - cn1
+            if g < 0.0:
+                g = 0.0
+            expo = 0.5 + tcs[4, i, j] * g * (1.0 if tau > 0.0 else 0.0)
+            f2c = f2 if f2 > 0.0 else 0.0
+            if f2c > 1.0:
+                f2c = 1.0
+            fsc = fst if fst > 0.0 else 0.0
+            if fsc > 1.0:
+                fsc = 1.0
+            dcc = eta * cc * da * (f2c**expo - math.sqrt(fsc))
+            if m_moment == 2.0:
+                p2 = f2 * f2
+                ps = fst * fst
+            else:
+                p2 = f2**m_moment
+                ps = fst**m_moment
+            cp2 = k1[i, j] * (1.0 - f2) + k2[i, j] * math.sin(math.pi * p2)
+            cps = k1[i, j] * (1.0 - fst) + k2[i, j] * math.sin(math.pi * ps)
+            dcm = cc * (cp2 - cps) - x_v * cnv
+            wgt = weight[i, j]
+            dcn = dcn * wgt
+            dcc = dcc * wgt
+            dcm = dcm * wgt
+            ca = math.cos(alpha[i, j])
+            sa = math.sin(alpha[i, j])
+            out[0, i, j] = dcn
+            out[1, i, j] = dcc
+            out[2, i, j] = dcm
+            out[3, i, j] = dcn * ca + dcc * sa
+            out[4, i, j] = dcn * sa - dcc * ca
+            out[5, i, j] = f2
+            out[6, i, j] = fst
+            out[7, i, j] = res[6, i, j]
+            out[8, i, j] = cnpr
+            out[9, i, j] = cn1
+            out[10, i, j] = cnv
+            out[11, i, j] = tau
+            out[12, i, j] = x_v
+            out[13, i, j] = wgt
+            out[14, i, j] = res[7, i, j]
+    return out
