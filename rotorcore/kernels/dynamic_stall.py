@@ -202,18 +202,44 @@ def dynamic_stall_march(  # pragma: no cover - compiled
     n_ch, n_t = ds.shape
     out = np.zeros((8, n_ch, n_t))
     # per-sample values that do not change from one period to the next: the static separation
-    # point at alpha_E and the pressure-lag factors
+    # point at alpha_E, the pressure-lag factors and the factors of the boundary-layer lag and
+    # the vortex decay in a step without a stalled part (frac = 0, passed = 0: the same x)
     fst_s = np.empty(n_t)
     ep_s = np.empty(n_t)
     gp_s = np.empty(n_t)
+    ef_s = np.empty(n_t)
+    gf_s = np.empty(n_t)
+    ev_s = np.empty(n_t)
+    gv_s = np.empty(n_t)
+    # the inputs of those factors at each sample (the factors are kept while the next channel
+    # has the same ones, as the impulse columns of the response linearization mostly do)
+    h_s = np.full(n_t, np.nan)
+    tp_s = np.full(n_t, np.nan)
+    tf_s = np.full(n_t, np.nan)
+    tv_s = np.full(n_t, np.nan)
     for i in range(n_ch):
         for j in range(n_t):
             fst_s[j] = _f_at(
                 f_table, sec[i], f_row[i, j], f_w[i, j], a_start, a_step, alpha_e[i, j]
             )
-            x = ds[i, j] / t_p[i, j]
-            ep_s[j] = math.exp(-x)
-            gp_s[j] = _phi1(x)
+            h = ds[i, j]
+            same_h = h == h_s[j]
+            h_s[j] = h
+            if not (same_h and t_p[i, j] == tp_s[j]):
+                tp_s[j] = t_p[i, j]
+                x = h / t_p[i, j]
+                ep_s[j] = math.exp(-x)
+                gp_s[j] = _phi1(x)
+            if not (same_h and t_f[i, j] == tf_s[j]):
+                tf_s[j] = t_f[i, j]
+                x = h * (1.0 + 0.0) / t_f[i, j]
+                ef_s[j] = math.exp(-x)
+                gf_s[j] = _phi1(x)
+            if not (same_h and t_v[i, j] == tv_s[j]):
+                tv_s[j] = t_v[i, j]
+                x = (h + 0.0) / t_v[i, j]
+                ev_s[j] = math.exp(-x)
+                gv_s[j] = _phi1(x)
         dp = 0.0
         dfd = 0.0
         cnv = 0.0
@@ -340,8 +366,11 @@ def dynamic_stall_march(  # pragma: no cover - compiled
                 fp = _f_at(
                     f_table, sec[i], row, fw, a_start, a_step, cnpr / cn_alpha[i, j] + alpha0[i, j]
                 )
-                x = h * (1.0 + frac) / t_f[i, j]
-                dfd = dfd * math.exp(-x) + (fp - fp_prev) * _phi1(x)
+                if frac != 0.0:
+                    x = h * (1.0 + frac) / t_f[i, j]
+                    dfd = dfd * math.exp(-x) + (fp - fp_prev) * _phi1(x)
+                else:
+                    dfd = dfd * ef_s[j] + (fp - fp_prev) * gf_s[j]
                 fp_prev = fp
                 f2 = fp - dfd
                 if f2 < 0.0:
@@ -368,8 +397,11 @@ def dynamic_stall_march(  # pragma: no cover - compiled
                         dcv = -dcv
                 else:
                     dcv = cv
-                x = (h + passed) / t_v[i, j]
-                cnv = cnv * math.exp(-x) + w * dcv * _phi1(x)
+                if passed != 0.0:
+                    x = (h + passed) / t_v[i, j]
+                    cnv = cnv * math.exp(-x) + w * dcv * _phi1(x)
+                else:
+                    cnv = cnv * ev_s[j] + w * dcv * gv_s[j]
                 cv_prev = cv
                 f2_prev = f2
                 out[0, i, j] = f2
@@ -452,6 +484,71 @@ def _kirchhoff(f):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def _section_sample(  # pragma: no cover - compiled
+    i,
+    j,
+    s,
+    mach,
+    mach_max,
+    sep_mach,
+    sep_par,
+    tc_mach,
+    tc_par,
+    f_row,
+    f_w,
+    a0,
+    cna,
+    c1p,
+    c1n,
+    k1,
+    k2,
+    tcs,
+):
+    """Section data and time constants of sample (i, j) at its Mach number (written in place)."""
+    n_m = sep_mach.shape[0]
+    m = abs(mach[i, j])
+    if m > mach_max:
+        m = mach_max
+    # bracket of the section data's Mach grid (held outside it)
+    mb = m
+    if mb < sep_mach[0]:
+        mb = sep_mach[0]
+    elif mb > sep_mach[n_m - 1]:
+        mb = sep_mach[n_m - 1]
+    k = 0
+    t = 0.0
+    if n_m > 1:
+        lo = 0
+        hi = n_m
+        while lo < hi:  # searchsorted side="right"
+            mid = (lo + hi) // 2
+            if sep_mach[mid] <= mb:
+                lo = mid + 1
+            else:
+                hi = mid
+        k = lo - 1
+        if k < 0:
+            k = 0
+        elif k > n_m - 2:
+            k = n_m - 2
+        t = (mb - sep_mach[k]) / (sep_mach[k + 1] - sep_mach[k])
+    f_row[i, j] = k
+    f_w[i, j] = t
+    k_1 = k + 1 if n_m > 1 else k
+    alpha0 = sep_par[0, s, k] * (1.0 - t) + sep_par[0, s, k_1] * t
+    cn_alpha = sep_par[1, s, k] * (1.0 - t) + sep_par[1, s, k_1] * t
+    a0[i, j] = alpha0
+    cna[i, j] = cn_alpha
+    c1p[i, j] = sep_par[2, s, k] * (1.0 - t) + sep_par[2, s, k_1] * t
+    c1n[i, j] = sep_par[3, s, k] * (1.0 - t) + sep_par[3, s, k_1] * t
+    k1[i, j] = sep_par[4, s, k] * (1.0 - t) + sep_par[4, s, k_1] * t
+    k2[i, j] = sep_par[5, s, k] * (1.0 - t) + sep_par[5, s, k_1] * t
+    for q in range(5):
+        tcs[q, i, j] = _interp_grid(m, tc_mach, tc_par[q])
+    return alpha0, cn_alpha
+
+
+@njit(cache=True)
 def separated_flow_kernel(  # pragma: no cover - compiled
     alpha_e,
     cn_nc,
@@ -525,7 +622,6 @@ def separated_flow_kernel(  # pragma: no cover - compiled
         entry of the last row).
     """
     n_ch, n_t = alpha_e.shape
-    n_m = sep_mach.shape[0]
     ds = np.empty((n_ch, n_t))
     cn_p = np.empty((n_ch, n_t))
     cn_c = np.empty((n_ch, n_t))
@@ -542,45 +638,26 @@ def separated_flow_kernel(  # pragma: no cover - compiled
     for i in range(n_ch):
         s = sec[i]
         for j in range(n_t):
-            m = abs(mach[i, j])
-            if m > mach_max:
-                m = mach_max
-            # bracket of the section data's Mach grid (held outside it)
-            mb = m
-            if mb < sep_mach[0]:
-                mb = sep_mach[0]
-            elif mb > sep_mach[n_m - 1]:
-                mb = sep_mach[n_m - 1]
-            k = 0
-            t = 0.0
-            if n_m > 1:
-                lo = 0
-                hi = n_m
-                while lo < hi:  # searchsorted side="right"
-                    mid = (lo + hi) // 2
-                    if sep_mach[mid] <= mb:
-                        lo = mid + 1
-                    else:
-                        hi = mid
-                k = lo - 1
-                if k < 0:
-                    k = 0
-                elif k > n_m - 2:
-                    k = n_m - 2
-                t = (mb - sep_mach[k]) / (sep_mach[k + 1] - sep_mach[k])
-            f_row[i, j] = k
-            f_w[i, j] = t
-            k_1 = k + 1 if n_m > 1 else k
-            alpha0 = sep_par[0, s, k] * (1.0 - t) + sep_par[0, s, k_1] * t
-            cn_alpha = sep_par[1, s, k] * (1.0 - t) + sep_par[1, s, k_1] * t
-            a0[i, j] = alpha0
-            cna[i, j] = cn_alpha
-            c1p[i, j] = sep_par[2, s, k] * (1.0 - t) + sep_par[2, s, k_1] * t
-            c1n[i, j] = sep_par[3, s, k] * (1.0 - t) + sep_par[3, s, k_1] * t
-            k1[i, j] = sep_par[4, s, k] * (1.0 - t) + sep_par[4, s, k_1] * t
-            k2[i, j] = sep_par[5, s, k] * (1.0 - t) + sep_par[5, s, k_1] * t
-            for q in range(5):
-                tcs[q, i, j] = _interp_grid(m, tc_mach, tc_par[q])
+            if i > 0 and s == sec[i - 1] and mach[i, j] == mach[i - 1, j]:
+                # the same section data and constants as the previous channel's (the impulse
+                # columns of the response linearization mostly share the Mach number)
+                f_row[i, j] = f_row[i - 1, j]
+                f_w[i, j] = f_w[i - 1, j]
+                a0[i, j] = a0[i - 1, j]
+                cna[i, j] = cna[i - 1, j]
+                c1p[i, j] = c1p[i - 1, j]
+                c1n[i, j] = c1n[i - 1, j]
+                k1[i, j] = k1[i - 1, j]
+                k2[i, j] = k2[i - 1, j]
+                for q in range(5):
+                    tcs[q, i, j] = tcs[q, i - 1, j]
+                alpha0 = a0[i, j]
+                cn_alpha = cna[i, j]
+            else:
+                alpha0, cn_alpha = _section_sample(
+                    i, j, s, mach, mach_max, sep_mach, sep_par, tc_mach, tc_par, f_row, f_w,
+                    a0, cna, c1p, c1n, k1, k2, tcs,
+                )  # fmt: skip
             da = alpha_e[i, j] - alpha0
             x = (fade_hi - abs(da)) / (fade_hi - fade_lo)
             if x < 0.0:
