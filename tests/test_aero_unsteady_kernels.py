@@ -97,3 +97,29 @@ def test_fused_leishman_beddoes_periodic_matches_array_implementation(constants)
     for key in ("alpha_e", "cn_nc", "cm_nc", "cm_q", "weight"):
         a, b = getattr(out, key), getattr(ref, key)
         assert np.allclose(a, b, rtol=1e-12, atol=1e-14 * np.max(np.abs(b))), key
+
+
+def test_fused_periodic_kernel_with_shared_channel_inputs():
+    """Channels that share speeds and Mach numbers (the impulse columns of the response
+    linearization) against the array implementation ``LeishmanBeddoes._solve_numpy``: the
+    kernel keeps the step factors of the previous channel where its inputs repeat, and
+    recomputes them at the samples where they differ."""
+    from rotorcore.aero.unsteady import LeishmanBeddoes, _prepare
+
+    rng = np.random.default_rng(5)
+    n_r, n_t = 4, 24
+    psi = 2 * np.pi * np.arange(n_t) / n_t
+    r = np.linspace(0.1, 1.0, n_r)[:, None, None]
+    u = np.broadcast_to(230.0 * (r + 0.5 * np.sin(psi)), (n_r, n_t, n_t)).copy()
+    alpha = 0.1 + 0.05 * np.sin(psi) + 0.01 * rng.standard_normal((n_r, 1, n_t))
+    alpha = alpha + 1e-6 * np.eye(n_t)[None]  # an impulse in alpha: u, Mach shared
+    u[2] += 1e-3 * np.eye(n_t)  # an impulse in the speed at one sample per channel
+    rate = np.broadcast_to(0.3 * np.cos(psi), (n_r, n_t, n_t))
+    inp = _prepare(u, 0.3 + 0.05 * r[..., 0], np.abs(u) / 340.0, alpha, rate,
+                   2 * np.pi / n_t / 35, 3)  # fmt: skip
+    lb = LeishmanBeddoes()
+    ref = lb._solve_numpy(inp, True)
+    out = lb._solve_periodic_kernel(inp)
+    for key in ("alpha_e", "cn_nc", "cm_nc", "cm_q", "weight"):
+        a, b = getattr(out, key), getattr(ref, key)
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-14 * np.max(np.abs(b))), key

@@ -145,17 +145,25 @@ def _ddt(a, on, dt, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _impulsive(kk, g, t_i, on, dt, decay, forcing):  # pragma: no cover - compiled
-    """Decay and first-order-hold forcing of one non-circulatory state (y / T_I)."""
+def _impulsive(kk, g, t_i, on, dt, decay, forcing, f1, f2, same):  # pragma: no cover - compiled
+    """Decay and first-order-hold forcing of one non-circulatory state (y / T_I).
+
+    ``f1``, ``f2`` hold ``-expm1(-x)`` and ``psi2(x)`` of each step; where ``same`` marks
+    both ends of a step (the previous channel had the same speeds, Mach numbers and
+    factors there) ``decay``, ``f1`` and ``f2`` are that channel's and are kept.
+    """
     n_t = g.shape[0]
     for j in range(n_t):
         jp = j - 1 if j > 0 else n_t - 1
         if on[j] and on[jp]:
             k_step = 0.5 * (kk[j] + kk[jp])
-            xs = dt / (k_step * (0.5 * (t_i[j] + t_i[jp])))
+            if not (same[j] and same[jp]):
+                xs = dt / (k_step * (0.5 * (t_i[j] + t_i[jp])))
+                decay[j] = np.exp(-xs)
+                f1[j] = -np.expm1(-xs)
+                f2[j] = _psi2(xs)
             g0 = g[jp]
-            decay[j] = np.exp(-xs)
-            forcing[j] = k_step * (g0 * (-np.expm1(-xs)) + (g[j] - g0) * _psi2(xs))
+            forcing[j] = k_step * (g0 * f1[j] + (g[j] - g0) * f2[j])
         else:
             decay[j] = 0.0
             forcing[j] = 0.0
@@ -213,9 +221,24 @@ def leishman_beddoes_periodic(  # pragma: no cover - compiled
     g_q = np.empty(n_t)
     t_i = np.empty(n_t)
     gl = np.empty(n_t)
+    # factors of the decay and forcing of each step, kept from the previous channel where its
+    # speeds, Mach numbers and time-constant factors are the same (the impulse columns of the
+    # response linearization): same values, computed once
+    fac = np.empty((n_states, n_t))
+    fac2 = np.empty((3, n_t))
+    same = np.zeros(n_t, dtype=np.bool_)
     for i in range(n_ch):
         c = chord[i]
         for j in range(n_t):
+            same[j] = (
+                i > 0
+                and c == chord[i - 1]
+                and u[i, j] == u[i - 1, j]
+                and mach[i, j] == mach[i - 1, j]
+                and k_alpha[i, j] == k_alpha[i - 1, j]
+                and k_q[i, j] == k_q[i - 1, j]
+                and k_qm[i, j] == k_qm[i - 1, j]
+            )
             uj = u[i, j]
             on[j] = uj > u_min
             u_s[j] = max(uj, u_min)
@@ -236,17 +259,23 @@ def leishman_beddoes_periodic(  # pragma: no cover - compiled
                     drive = _wrap(alpha_34[i, j] - alpha_34[i, jp])
                 else:
                     drive = q_nd[j] - q_nd[jp]
-                xs = dt * (0.5 * (gl[j] + gl[jp]))
                 if on[j] and on[jp]:
-                    decay[s, j] = np.exp(-xs)
-                    forcing[s, j] = amp * drive * _phi1(xs)
+                    if not (same[j] and same[jp]):
+                        xs = dt * (0.5 * (gl[j] + gl[jp]))
+                        decay[s, j] = np.exp(-xs)
+                        fac[s, j] = _phi1(xs)
+                    forcing[s, j] = amp * drive * fac[s, j]
                 else:
                     decay[s, j] = 0.0
                     forcing[s, j] = 0.0
             s += 1
-        _impulsive(k_alpha[i], g_a, t_i, on, dt, decay[s], forcing[s])
-        _impulsive(k_q[i], g_q, t_i, on, dt, decay[s + 1], forcing[s + 1])
-        _impulsive(k_qm[i], g_q, t_i, on, dt, decay[s + 2], forcing[s + 2])
+        _impulsive(k_alpha[i], g_a, t_i, on, dt, decay[s], forcing[s], fac[s], fac2[0], same)
+        _impulsive(
+            k_q[i], g_q, t_i, on, dt, decay[s + 1], forcing[s + 1], fac[s + 1], fac2[1], same
+        )
+        _impulsive(
+            k_qm[i], g_q, t_i, on, dt, decay[s + 2], forcing[s + 2], fac[s + 2], fac2[2], same
+        )
         y = periodic_linear_recurrence(decay, forcing)
         for j in range(n_t):
             uj = u[i, j]
