@@ -63,7 +63,10 @@ every state, and the next active sample starts from steady flow at its own
 values (no increment across the inactive stretch).
 
 Pure function on float arrays, compiled with numba; the plain-Python reference
-is in ``tests/test_dynamic_stall_kernel.py``.
+is in ``tests/test_dynamic_stall_kernel.py``.  :func:`separated_flow_kernel` wraps it
+with the per-sample section data and the load increments of the model (one pass per
+call of ``rotorcore.aero.dynamic_stall.DynamicStall``); its reference is the array form
+``DynamicStall._separated_numpy`` (``tests/test_separated_flow_kernel.py``).
 """
 
 from __future__ import annotations
