@@ -274,6 +274,77 @@ def test_residual_breakdown_of_a_known_quadratic_term():
     ]  # fmt: skip
 
 
+def test_phase_harmonics_of_known_even_and_third_order_terms():
+    """Residual per sweep ring split by phase harmonic: closed form for known terms.
+
+    Plant z = z0 + T theta + q0 A_3^2 e_Fzc + q2 A_3^2 cos 2 Phi e_Mys + c3 A_3^3 cos 3 Phi
+    e_Fxs (3P cases only; A_3^2 = theta_3c^2 + theta_3s^2, A_3^2 cos 2 Phi = theta_3c^2 -
+    theta_3s^2, A_3^3 cos 3 Phi = theta_3c^3 - 3 theta_3c theta_3s^2).  On 12 equally
+    spaced phases cos 2 Phi, cos 3 Phi and the constant are orthogonal to cos Phi and
+    sin Phi, so T comes back exactly and the intercept is z0 + q0 mean(A_3^2) over the 145
+    rows (normal equations).  Over a ring the RMS of A^p cos(p Phi) is A^p / sqrt(2), so the
+    3P ring residual has |k| = 0: |q0| |A^2 - mean|, |k| = 2: |q2| A^2 / sqrt(2), |k| = 3:
+    |c3| A^3 / sqrt(2), nothing at |k| = 1 or |k| >= 4; the 2P and 4P rings carry only the
+    intercept's offset -q0 mean(A_3^2) at |k| = 0, the same at every amplitude (so their
+    relative residual is largest at the smallest amplitude with no scatter at all).
+    """
+    from rotorcore.control import phase_harmonic_breakdown
+
+    rng = np.random.default_rng(5)
+    t_true = rng.normal(scale=0.1, size=(12, 6))
+    z0 = rng.normal(scale=0.01, size=12)
+    cases, thetas = sweep_cases()
+    q0, q2, c3 = 2.0, -1.5, 40.0  # 1/rad^2, 1/rad^2, 1/rad^3
+    c, s = thetas[:, 2], thetas[:, 3]
+    zs = z0 + thetas @ t_true.T
+    zs[:, 2] += q0 * (c**2 + s**2)
+    zs[:, 10] += q2 * (c**2 - s**2)
+    zs[:, 6] += c3 * (c**3 - 3 * c * s**2)
+    ident = identify_t_matrix(thetas, zs, z_baseline=z0)
+    np.testing.assert_allclose(ident.T, t_true, atol=1e-12)
+    mean_a2 = np.sum(c**2 + s**2) / 145
+    np.testing.assert_allclose(ident.z0[2], z0[2] + q0 * mean_a2, rtol=1e-12)
+    x_theta = np.vstack([np.zeros(6), thetas])
+    ph = phase_harmonic_breakdown(ident.residual, x_theta, (2, 3, 4))
+    a = np.radians([0.5, 1.0, 1.5, 2.0])
+    np.testing.assert_allclose(ph.amplitudes, a, rtol=1e-12)
+    np.testing.assert_array_equal(ph.n_phases, 12)
+    np.testing.assert_allclose(ph.offset, -q0 * mean_a2 * np.eye(12)[2], atol=1e-15)
+    o3 = ph.order[1]
+    np.testing.assert_allclose(o3[:, 0], np.abs(q0) * np.abs(a**2 - mean_a2), rtol=1e-9)
+    np.testing.assert_allclose(o3[:, 2], np.abs(q2) * a**2 / np.sqrt(2), rtol=1e-9)
+    np.testing.assert_allclose(o3[:, 3], np.abs(c3) * a**3 / np.sqrt(2), rtol=1e-9)
+    assert np.all(o3[:, [1, 4]] < 1e-14)
+    np.testing.assert_allclose(np.sum(ph.order**2, axis=2), ph.rms**2, rtol=1e-10)
+    for i in (0, 2):  # 2P, 4P: the offset alone, at every amplitude
+        np.testing.assert_allclose(ph.order[i, :, 0], q0 * mean_a2, rtol=1e-9)
+        assert np.all(ph.order[i, :, 1:] < 1e-14)
+        rel = ident.residuals.amplitude[i]
+        assert np.all(np.diff(rel) < 0)  # largest at 0.5 deg, no scatter in the plant
+    assert np.all(ph.white_bound < 1e-13)
+
+
+def test_phase_harmonics_estimate_a_white_scatter():
+    """A linear plant plus a case-to-case scatter independent between cases (RMS sigma):
+    the fit removes nothing from the |k| >= 4 bins, each of which holds sigma^2 / 12 in
+    expectation (Parseval), so white_bound estimates sigma; over the 12 rings (60 degrees of
+    freedom each) its RMS is within a few per cent of sigma."""
+    from rotorcore.control import phase_harmonic_breakdown
+
+    rng = np.random.default_rng(9)
+    t_true = rng.normal(scale=0.1, size=(12, 6))
+    z0 = rng.normal(scale=0.01, size=12)
+    _, thetas = sweep_cases()
+    sigma = 3e-3
+    zs = z0 + thetas @ t_true.T + rng.normal(scale=sigma / np.sqrt(12), size=(144, 12))
+    ident = identify_t_matrix(thetas, zs, z_baseline=z0)
+    ph = phase_harmonic_breakdown(ident.residual, np.vstack([np.zeros(6), thetas]), (2, 3, 4))
+    est = float(np.sqrt(np.mean(ph.white_bound**2)))
+    assert est == pytest.approx(sigma, rel=0.08)
+    # and an amplitude-independent scatter leaves the relative residual falling with A
+    assert np.all(np.diff(ident.residuals.amplitude, axis=1) < 0)
+
+
 def test_identification_errors():
     _, thetas = sweep_cases(harmonics=(2, 3, 4))
     zs = np.zeros((144, 12))

@@ -645,6 +645,136 @@ def residual_breakdown(
     )
 
 
+@dataclass(frozen=True, eq=False)
+class PhaseHarmonics:
+    """The fit residual of each sweep ring split by its harmonics in the input phase.
+
+    A ring is the set of single-harmonic cases of one harmonic ``n`` and amplitude
+    ``A`` at ``N`` equally spaced phases ``Phi_j`` (the seed's grid: ``N = 12``).
+    Over a ring the input is ``theta = A (cos Phi, sin Phi)``, and the term of
+    order ``p`` of a response analytic in ``theta`` is a homogeneous polynomial
+    of degree ``p`` in ``cos Phi`` and ``sin Phi``: it holds only the phase
+    harmonics ``|k| <= p`` with ``k = p (mod 2)`` (``cos^p`` reduced by the
+    multiple-angle formulas).  The linear model fits ``k = 1`` on each ring and
+    one intercept (``k = 0``) common to all rings, so the residual's
+
+    * ``k = 0`` part is the ring's phase-independent even-order response (the
+      mean ``A^2`` effect) less the intercept's offset from the baseline, which
+      is the same vector on every ring: an absolute residual that does not grow
+      with ``A``;
+    * ``k = 1`` part is the ring's slope minus the global ``T`` (odd-order
+      terms, ``A^3`` and up);
+    * ``k = 2`` and ``k = 3`` parts are the second- and third-order response;
+    * ``|k| >= 4`` part is reached by no term below the fourth order.
+
+    A scatter of ``z`` that is independent from case to case (white over the
+    ring, RMS ``sigma``) spreads evenly over the ``N`` phase harmonics
+    (expected power ``sigma^2 / N`` in each DFT bin, Parseval; Bendat & Piersol,
+    *Random Data*, 4th ed., 2010, sec. 11.5), and the fit's regressors (the
+    intercept, ``cos Phi``, ``sin Phi``) take nothing out of the ``|k| >= 4``
+    bins, so ``sqrt(N / (N - 7))`` times the RMS of the ``|k| >= 4`` part is an
+    estimate of ``sigma``, and an upper bound on it where higher-order response
+    shares those bins (:attr:`white_bound`).
+
+    Attributes
+    ----------
+    harmonics : tuple of int
+    amplitudes : ndarray, shape (n_a,) (rad)
+    n_phases : ndarray of int, shape (n_h, n_a)
+        Cases of each ring (0 where none).
+    rms : ndarray, shape (n_h, n_a)
+        RMS over the ring of the residual norm ``|r_j|`` (nondimensional ``z``).
+    order : ndarray, shape (n_h, n_a, 5)
+        RMS over the ring of the residual's phase harmonics ``|k| = 0, 1, 2, 3``
+        and ``|k| >= 4`` (their squares add up to ``rms**2``); NaN where the ring's
+        phases are not ``N >= 8`` equally spaced ones.
+    white_bound : ndarray, shape (n_h, n_a)
+        ``sqrt(N / (N - 7)) * order[..., 4]``: the RMS of a white case-to-case
+        scatter that would fill the ``|k| >= 4`` bins (an upper bound on it).
+    offset : ndarray, shape (m,)
+        The baseline row's residual ``z_b - z0`` (zero when the fit has no
+        baseline row): the intercept's offset, part of every ring's ``k = 0``.
+    """
+
+    harmonics: tuple[int, ...]
+    amplitudes: np.ndarray
+    n_phases: np.ndarray
+    rms: np.ndarray
+    order: np.ndarray
+    white_bound: np.ndarray
+    offset: np.ndarray
+
+
+def phase_harmonic_breakdown(resid, x_theta, harmonics) -> PhaseHarmonics:
+    """Split the fit residual of each sweep ring by phase harmonic (see :class:`PhaseHarmonics`).
+
+    Parameters
+    ----------
+    resid : array_like, shape (n_fit, m)
+        Residual ``Y - [1, theta] coef`` of the fitted rows (:attr:`Identification.residual`).
+    x_theta : array_like, shape (n_fit, 2 * n_h) (rad)
+        Inputs of the same rows in the layout of ``harmonics`` (the baseline row zero).
+    harmonics : iterable of int
+
+    Returns
+    -------
+    PhaseHarmonics
+    """
+    hs = check_harmonics(harmonics)
+    r = np.asarray(resid, dtype=float)
+    th = np.asarray(x_theta, dtype=float)
+    if r.ndim != 2 or th.shape != (r.shape[0], 2 * len(hs)):
+        raise InputError(
+            f"expected residuals (n, m) and inputs (n, {2 * len(hs)}), got {r.shape} and "
+            f"{th.shape}",
+            key="x_theta",
+        )
+    amp, ph = harmonic_amplitudes(th)  # (n_fit, n_h)
+    on = amp > _ZERO_RAD
+    base = ~on.any(axis=1)
+    offset = r[base][0] if base.any() else np.zeros(r.shape[1])
+    single = on.sum(axis=1) == 1
+    amps = _cluster(amp[on & single[:, None]], 1e-9)
+    nh, na = len(hs), amps.size
+    n_ph = np.zeros((nh, na), dtype=int)
+    rms = np.full((nh, na), np.nan)
+    order = np.full((nh, na, 5), np.nan)
+    for i in range(nh):
+        for k, a in enumerate(amps):
+            sel = np.nonzero(single & on[:, i] & (np.abs(amp[:, i] - a) <= 1e-9))[0]
+            n = sel.size
+            n_ph[i, k] = n
+            if n == 0:
+                continue
+            rr = r[sel]
+            rms[i, k] = float(np.sqrt(np.mean(np.sum(rr**2, axis=1))))
+            p = np.mod(ph[sel, i], 2.0 * np.pi)
+            p[p > 2.0 * np.pi - 1e-9] -= 2.0 * np.pi  # a phase of 0 rounded to 2 pi
+            o = np.argsort(p)
+            p, rr = p[o], rr[o]
+            step = 2.0 * np.pi / n if n else 0.0
+            spaced = n >= 8 and np.allclose(np.diff(p), step, atol=1e-6)
+            if not spaced:
+                continue
+            c = np.fft.fft(rr, axis=0) / n  # rr_j = sum_k c_k exp(i k (Phi_j - Phi_0))
+            power = np.sum(np.abs(c) ** 2, axis=1)  # (n,): the ring's mean |r|^2 per bin
+            kk = np.minimum(np.arange(n), n - np.arange(n))  # |k| of each bin
+            for q in range(4):
+                order[i, k, q] = float(np.sqrt(power[kk == q].sum()))
+            order[i, k, 4] = float(np.sqrt(power[kk >= 4].sum()))
+    with np.errstate(invalid="ignore"):
+        white = np.sqrt(n_ph / np.maximum(n_ph - 7, 1)) * order[..., 4]
+    return PhaseHarmonics(
+        harmonics=hs,
+        amplitudes=amps,
+        n_phases=n_ph,
+        rms=rms,
+        order=order,
+        white_bound=white,
+        offset=offset,
+    )
+
+
 def _harmonic_diagnostics(n, th, z, z_ref, hs, t_block, floor) -> HarmonicDiagnostics:
     """Fig.-11 checks for harmonic ``n`` (see the module docstring)."""
     pair = control_indices(hs, (n,))
