@@ -16,7 +16,7 @@ at 3P, Phi = 150 / 330 deg: e(0.5) = 0.011, e(1) = 0.030, o(0.5) = 0.096, o(1) =
 o(1) / o(0.5) = 2.04 and e(1) / e(0.5) = 2.7.  The trim/wake loop tolerances (control
 0.05 deg, geometry and relaxation 5e-3 R) move z of a 0.5 deg 3P case by 0.002 on average
 (0.006 at most) against the same trims with tolerances ten times tighter, and a start from
-another case's result moves it by 0.003 (docs/study.md, "Where the identification residual
+another case's result by 0.001-0.005 (docs/study.md, "Where the identification residual
 comes from"), so e and o carry errors of that size; the thresholds leave it as margin:
 1.85 < o(1) / o(0.5) < 2.2, e(1) / e(0.5) > 2 (an input-independent scatter gives ~ 1),
 e(0.5) / o(0.5) < 0.2.
