@@ -24,11 +24,17 @@ e(0.5) / o(0.5) < 0.2.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from conftest import run_trim
 
-pytestmark = [pytest.mark.integration, pytest.mark.slow]  # baseline + 4 free-wake IBC trims
+pytestmark = [
+    pytest.mark.integration,
+    pytest.mark.slow,  # baseline + 4 free-wake IBC trims: make test-slow
+    pytest.mark.skipif(not os.environ.get("ROTORCORE_SLOW"), reason="slow: make test-slow"),
+]
 
 
 def test_quick_3p_response_is_odd_plus_an_even_order_term(quick_trim):
