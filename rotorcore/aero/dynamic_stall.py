@@ -520,13 +520,15 @@ class DynamicStall:
     attached : LeishmanBeddoes, optional
         The attached-flow model (default ``LeishmanBeddoes()``).
     constants : StallConstants, default LB89_NACA0012
-    max_periods : int, default 60
-        Periods marched at most to reach the periodic state.
+    max_periods : int, default 400
+        Periods marched at most to reach the periodic state (each channel stops at ``tol``;
+        the march is a contraction whose rate is set by the slowest state: at the default
+        profile's 2P 2 deg @ 300 deg sweep case one channel needs 203 periods, docs/study.md).
     tol : float, default 1e-10
         Largest change of a state between the ends of two periods.
     """
 
-    def __init__(self, attached=None, constants=LB89_NACA0012, *, max_periods=60, tol=1e-10):
+    def __init__(self, attached=None, constants=LB89_NACA0012, *, max_periods=400, tol=1e-10):
         self.attached = attached if attached is not None else LeishmanBeddoes()
         if not isinstance(self.attached, LeishmanBeddoes):
             raise InputError(
