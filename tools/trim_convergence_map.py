@@ -6,6 +6,9 @@ For every (speed, lift offset) pair a cold :meth:`rotorcore.ca.CoaxialCA.trim`
 response and frozen wake), which must return the same state.  Prints one markdown row per
 case: converged or not, geometry checks, response solves, CPU time (s, one thread), the
 final geometry residual, VI, the largest control change and the z change of the re-trim.
+With ``--stages``, for a case that does not converge, the trim's message and the best
+evaluated state of each of its Newton stages (controls in deg, target residuals) are
+printed below the table: where the trim stopped (at a control bound or inside the range).
 
 Run: ``NUMBA_NUM_THREADS=1 python tools/trim_convergence_map.py --speeds 100,150,200,250
 --lift-offsets 0,0.1,0.2,0.3``.
@@ -25,7 +28,66 @@ ROOT = Path(__file__).resolve().parents[1]
 KNOT = 0.514444
 
 
-def _row(st, tables, speed_kt, lo):
+def best_evaluations(stages):
+    """The best evaluated state of each Newton stage of a trim.
+
+    Parameters
+    ----------
+    stages : list of list of (ndarray (6,), ndarray (6,))
+        Per Newton stage, its evaluations (controls x in rad, target residuals r).
+
+    Returns
+    -------
+    list of (int, int, ndarray (6,), ndarray (6,))
+        Per stage with evaluations: its index, its number of evaluations, and the x and r
+        of its evaluation with the smallest |r| (2-norm, the trim's measure of progress).
+    """
+    out = []
+    for k, rec in enumerate(stages):
+        if rec:
+            kb = int(np.argmin([np.linalg.norm(r) for _, r in rec]))
+            out.append((k, len(rec), rec[kb][0], rec[kb][1]))
+    return out
+
+
+class _RecordStages:
+    """Context: record every evaluation of each Newton stage of the trim loop."""
+
+    def __enter__(self):
+        import rotorcore.ca.trim_loop as tl
+
+        self.stages, self._tl, self._orig = [], tl, tl.newton_trim
+
+        def newton(evaluate, x0, settings, J0=None):
+            rec = []
+            self.stages.append(rec)
+
+            def ev(x, warm):
+                r, sol = evaluate(x, warm)
+                rec.append((np.array(x, dtype=float), np.array(r, dtype=float)))
+                return r, sol
+
+            return self._orig(ev, x0, settings, J0)
+
+        tl.newton_trim = newton
+        return self
+
+    def __exit__(self, *exc):
+        self._tl.newton_trim = self._orig
+        return False
+
+
+def _stage_notes(speed_kt, lo, message, stages):
+    lines = [f"{speed_kt:g} kt, LO {lo:g}: {message}"]
+    for k, n, x, r in best_evaluations(stages):
+        lines.append(
+            f"  stage {k}: {n} evaluations, best max residual {np.max(np.abs(r)):.3e} at x (deg) "
+            f"{np.round(np.degrees(x), 3).tolist()}; r {np.round(r, 5).tolist()}"
+        )
+    return lines
+
+
+def _row(st, tables, speed_kt, lo, notes=None):
     from rotorcore.ca import build_ca, summarise
     from rotorcore.errors import ConvergenceError
 
@@ -33,8 +95,14 @@ def _row(st, tables, speed_kt, lo):
     ca = build_ca(st, cond, tables)
     t = time.process_time()
     try:
-        res = ca.trim()
+        if notes is None:
+            res = ca.trim()
+        else:
+            with _RecordStages() as rs:
+                res = ca.trim()
     except ConvergenceError as exc:
+        if notes is not None:
+            notes += _stage_notes(speed_kt, lo, exc.message, rs.stages)
         h = exc.history[-1] if exc.history else None
         return (
             f"| {speed_kt:g} | {lo:g} | **no** | | | {time.process_time() - t:.0f} | "
@@ -78,6 +146,9 @@ def main(argv=None):
     p.add_argument("--profile", default="default")
     p.add_argument("--inflow", default=None, help="analysis.inflow (default: the study's)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument(
+        "--stages", action="store_true", help="print where a trim that fails stopped, per stage"
+    )
     a = p.parse_args(argv)
     progress.configure(not a.quiet, "trim_convergence_map")
     warmup_biot_savart()
@@ -95,9 +166,12 @@ def main(argv=None):
         "max target residual | Newton iterations (last stage) | L/De |"
     )
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    notes = [] if a.stages else None
     for v in (float(x) for x in a.speeds.split(",")):
         for lo in (float(x) for x in a.lift_offsets.split(",")):
-            print(_row(st, tables, v, lo), flush=True)
+            print(_row(st, tables, v, lo, notes), flush=True)
+    for line in notes or ():
+        print(line)
 
 
 if __name__ == "__main__":
