@@ -174,13 +174,33 @@ class TrimLoop:
         k = cs.trim_iterations_per_update if relaxes else 0
         history: list = []
         n0 = self.n_solves
+        stages: list = []  # residual rows of each trim stage so far
+
+        def trim_stage(*args):
+            # a stage that fails raises with the rows of every stage before it and its own
+            try:
+                out = self.trim_stage(*args)
+            except ConvergenceError as exc:
+                if not stages:
+                    raise
+                rows = residual_rows(exc.history)
+                own = exc.message if len(rows) == len(exc.history) else str(exc)
+                n_rows = [len(h) for h in stages] + [len(rows)]
+                raise ConvergenceError(
+                    f"trim stage {len(stages) + 1} did not converge: {own}; the history "
+                    f"holds the rows of every stage ({'+'.join(map(str, n_rows))})",
+                    [h for st in stages for h in st] + rows,
+                ) from exc
+            stages.append(residual_rows(out[0].history))
+            return out
+
         try:
             if initial is None:
                 initial = upd0.start_solution(self, x0, ibc, deltas)
             else:
                 # a given response (a warm start) is in the modes of its own controls x0
                 self.remode(self.x_start if x0 is None else np.asarray(x0, dtype=float))
-            res, converged = self.trim_stage(ibc, deltas, x0, J0, initial, k)
+            res, converged = trim_stage(ibc, deltas, x0, J0, initial, k)
             if relaxes:
                 dx = math.nan  # control change of the last geometry update (none yet)
                 dx_prev, omega = math.inf, 1.0
@@ -205,7 +225,7 @@ class TrimLoop:
                         if converged:
                             upd.coupling_history = history
                             break
-                        new, converged = self.trim_stage(
+                        new, converged = trim_stage(
                             ibc, deltas, res.x, res.jacobian, res.solution, 0
                         )
                     else:
@@ -224,7 +244,7 @@ class TrimLoop:
                             progress.report(f"geometry update under-relaxed by {omega:.2f}")
                             nxt = upd.toward(nxt, omega)
                         self.inflow = nxt
-                        new, converged = self.trim_stage(
+                        new, converged = trim_stage(
                             ibc, deltas, res.x, res.jacobian, res.solution, k
                         )
                     if dx == dx:  # not nan
@@ -413,13 +433,15 @@ class TrimLoop:
                     except ConvergenceError as cexc:
                         history += residual_rows(cexc.history)[len(residual_rows(exc.history)) :]
                         exc = cexc
-                    if a == 0:
+                    if a == 0 and len(residual_rows(exc.history)) == len(history):
                         raise exc
+                    # every attempt's rows (the direct trim, each restart, the continuation),
+                    # the last the residual the stage stopped at
                     raise ConvergenceError(
                         f"trim did not converge to {st.tolerance:g} after {a} restarts at "
-                        "its best state; target residuals (lift, torque_balance, roll_moment, "
-                        "pitch_moment, differential_roll_lift_offset, "
-                        "differential_pitch_moment)",
+                        f"its best state (last attempt: {exc.message}); target residuals "
+                        "(lift, torque_balance, roll_moment, pitch_moment, "
+                        "differential_roll_lift_offset, differential_pitch_moment)",
                         history,
                     ) from exc
                 n_best = best["norm"]

@@ -248,6 +248,9 @@ def newton_trim(evaluate, x0, settings: TrimSettings, J0=None):
     r, pay = evaluate(x, None)
     n_eval = 1
     history = [r.copy()]
+    # an evaluation the iteration cannot do without (a Jacobian column; a line-search trial
+    # that fails is only a rejected trial) raises with the trim's own history
+    evaluate = _keeping_history(evaluate, history)
     progress.report(f"trim iteration 0: max residual {np.max(np.abs(r)):.2e}")
     J = None if J0 is None else np.asarray(J0, dtype=float).copy()
     since_full = 0
@@ -292,7 +295,7 @@ def newton_trim(evaluate, x0, settings: TrimSettings, J0=None):
         for _ in range(6):
             xt = clip(x + lam * dx)
             try:
-                rt, payt = evaluate(xt, pay)
+                rt, payt = evaluate.trial(xt, pay)
             except ConvergenceError:
                 rt, payt = None, None
             n_eval += 1
@@ -355,6 +358,42 @@ def newton_trim(evaluate, x0, settings: TrimSettings, J0=None):
         f"iterations{_minimum_text(J, r)}; target residuals ({', '.join(TARGET_NAMES)})",
         history,
     )
+
+
+class _keeping_history:
+    """``evaluate`` of a Newton trim whose failure carries the trim's residual history.
+
+    A :class:`ConvergenceError` of an evaluation (a periodic response that does not
+    converge, with its own change history) is raised again with the trim's rows so far
+    (one residual vector per accepted iterate, the last the residual it stopped at) and
+    the response's message and history in its own message; the response's history is
+    kept in ``response_history``.  :meth:`trial` evaluates a trial step whose failure
+    the caller handles (a rejected step), unchanged.
+    """
+
+    def __init__(self, evaluate, history):
+        self.evaluate = evaluate
+        self.history = history
+
+    def trial(self, x, warm):
+        return self.evaluate(x, warm)
+
+    def __call__(self, x, warm):
+        try:
+            return self.evaluate(x, warm)
+        except ConvergenceError as exc:
+            if getattr(exc, "trim_rows", False):
+                raise  # a nested trim's error already carries its rows
+            r = self.history[-1]
+            err = ConvergenceError(
+                f"trim stopped after {len(self.history) - 1} Newton iterations at max "
+                f"residual {np.max(np.abs(r)):.2e}: an evaluation it needs did not converge "
+                f"({exc}); target residuals ({', '.join(TARGET_NAMES)})",
+                list(self.history),
+            )
+            err.response_history = list(exc.history)
+            err.trim_rows = True
+            raise err from exc
 
 
 def _minimum_text(J, r) -> str:
@@ -539,7 +578,10 @@ def continuation_trim(evaluate, x0, settings: TrimSettings, J0=None, failed=None
     if "physical control range" in first.message:
         raise first  # held at the edge of the range: the path of roots leaves it too
     x = np.asarray(x0, dtype=float).copy()
-    r0, pay0 = evaluate(x, None)
+    try:
+        r0, pay0 = evaluate(x, None)
+    except ConvergenceError:
+        raise first from None  # no start to continue from: the direct attempt's record
     if np.max(np.abs(r0)) < 10.0 * settings.tolerance:
         raise first  # the start is already near the trim: nothing to continue
     history = residual_rows(first.history)
