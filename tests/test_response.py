@@ -347,3 +347,39 @@ def test_jacobi_sweeps_reach_the_gauss_seidel_fixed_point(setup, monkeypatch, ki
         f"kick {kick}: Gauss-Seidel {gs.iterations} iterations, {n_gs} evaluations; "
         f"with Jacobi sweeps {jac.iterations} iterations, {n_jac} evaluations"
     )
+
+
+def test_anderson_restart_keeps_a_growing_mode_of_one_iterate():
+    """The restart safeguard (change above twice its best) must not restart a history of one
+    iterate. x = M x + b with one unstable eigenvalue 12.4 (the amplification of the plain
+    inflow sweep measured at the 3P+4P open-loop verification trim: docs/validation.md, "The
+    open-loop verification trims beyond the sweep") and the others contracting, started at
+    the closed-form fixed point x* = (I - M)^-1 b plus 1e-9 along the unstable mode: the
+    change grows at the first step, and with a restart at every growing step (the old rule)
+    the iteration is the plain one, growing 12.4-fold per step; kept, the two-iterate secant
+    removes the mode and the mixing returns to x* (to 1e-12 of |x*|)."""
+    rng = np.random.default_rng(7)
+    n = 6
+    Qm, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    M = Qm @ np.diag([12.4, 0.5, 0.3, -0.2, 0.1, 0.0]) @ Qm.T
+    b = rng.standard_normal(n)
+    x_star = np.linalg.solve(np.eye(n) - M, b)
+
+    def run(old_rule):
+        mixer = P.AndersonMixer(6)
+        x = x_star + 1e-9 * Qm[:, 0]
+        errs = []
+        for _ in range(8):
+            g = M @ x + b
+            change = float(np.max(np.abs(g - x)) / np.max(np.abs(g)))
+            if old_rule and change > 2.0 * mixer.best:
+                mixer.reset()
+            (x,), _ = mixer.mix([x], [g], 1, change=change)
+            errs.append(float(np.max(np.abs(x - x_star))))
+        return np.array(errs)
+
+    old, new = run(True), run(False)
+    scale = float(np.max(np.abs(x_star)))
+    assert old[-1] > 1e4 * old[0]  # the plain iteration: 12.4-fold per restarted step
+    np.testing.assert_allclose(old[2:] / old[1:-1], 12.4, rtol=1e-6)
+    assert new[-1] < 1e-12 * scale

@@ -71,6 +71,9 @@ def main(argv=None):
     p.add_argument("--bisect", type=int, default=0, help="halvings of the segment's jump")
     p.add_argument("--skip-runs", action="store_true", help="skip the frozen and plain runs")
     p.add_argument("--save", default=None, help="npz file for the last iterates")
+    p.add_argument(
+        "--list", action="store_true", help="print every failed response solve as it happens"
+    )
     a = p.parse_args(argv)
     study = load_study_with_control(a.config, a.profile)
     spec = model_spec_of(study, a.model)
@@ -97,6 +100,11 @@ def main(argv=None):
             return orig_solve(models, op, controls, inflow, n_psi, **kw)
         except ConvergenceError as exc:
             failed.append(exc)
+            if a.list:
+                h = np.asarray(exc.history, dtype=float)
+                cpu = time.process_time() - t0
+                print(f"failed response solve {len(failed)} (CPU {cpu:.0f} s): {exc.message}; "
+                      f"{h.size} iterations, last changes {h[-6:]}", flush=True)  # fmt: skip
             if len(failed) >= a.nth:
                 rec.update(models=models, op=op, controls=controls, inflow=inflow, n_psi=n_psi,
                            kw=kw, exc=exc, log=list(log))  # fmt: skip
@@ -108,15 +116,18 @@ def main(argv=None):
         return orig_update(self, aeros, psi, lam_prev)
 
     rec = {}
+    t0 = time.process_time()
     orig_update = wc.WakeInflowUpdate.__call__
     wc.WakeInflowUpdate.__call__ = update_call
     asm.solve_periodic = solve
     per.rotor_aero = rotor_aero
     per.JointNewton.step = joint_step
-    t0 = time.process_time()
     try:
         res = model_trim(study, spec, ibc=ibc, start=a.start)
         print(f"trim: {res.status} ({res.message}); {len(failed)} failed response solves")
+        if res.residual_history:
+            print(f"  trim residual rows: {len(res.residual_history)}, the last "
+                  f"{np.asarray(res.residual_history[-1])}")  # fmt: skip
         return 0
     except _Stop:
         pass

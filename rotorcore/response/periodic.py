@@ -832,7 +832,11 @@ class AndersonMixer:
     state (modes of a rotor, inflow of a rotor) is scaled by its largest
     magnitude at the first mixed iterate, the scale of the convergence test.
     A safeguard restarts the history when the change ``change`` given to
-    :meth:`mix` exceeds twice its best since the last restart.
+    :meth:`mix` exceeds twice its best since the last restart, except a history
+    of a single iterate (just restarted): the change then grows because the plain
+    iteration has a mode that does not contract, and only the next mixed step
+    (the secant of two iterates along it) can remove it (docs/validation.md, "The
+    open-loop verification trims beyond the sweep").
     """
 
     def __init__(self, depth: int, rcond: float = 1e-3):
@@ -853,7 +857,11 @@ class AndersonMixer:
         as (first ``n_first``, rest).
         """
         if change is not None:
-            if change > 2.0 * self.best:
+            # a history of one iterate is never restarted: where the change grows because the
+            # plain iteration has an unstable mode (a loop gain beyond the inflow update's
+            # preconditioner), a restart at every growing step would leave that iteration
+            # unmixed; the second iterate gives the mixing the mode's secant
+            if change > 2.0 * self.best and len(self._x) > 1:
                 self.reset()
             self.best = min(self.best, change)
         if self._scales is None:
