@@ -250,7 +250,7 @@ def newton_trim(evaluate, x0, settings: TrimSettings, J0=None):
     history = [r.copy()]
     # an evaluation the iteration cannot do without (a Jacobian column; a line-search trial
     # that fails is only a rejected trial) raises with the trim's own history
-    evaluate = _keeping_history(evaluate, history)
+    evaluate = _KeepingHistory(evaluate, history)
     progress.report(f"trim iteration 0: max residual {np.max(np.abs(r)):.2e}")
     J = None if J0 is None else np.asarray(J0, dtype=float).copy()
     since_full = 0
@@ -360,7 +360,7 @@ def newton_trim(evaluate, x0, settings: TrimSettings, J0=None):
     )
 
 
-class _keeping_history:
+class _KeepingHistory:
     """``evaluate`` of a Newton trim whose failure carries the trim's residual history.
 
     A :class:`ConvergenceError` of an evaluation (a periodic response that does not
