@@ -30,7 +30,7 @@ need_profile = $(if $(STUDY_PROFILE),,$(error results of several profiles exist 
 
 help:
 	@echo "make run      - create .venv if missing and run the study (Snakemake, all cores;"
-	@echo "                PROFILE=quick first: 13 min on 2 cores, the default profile 41 min)"
+	@echo "                PROFILE=quick first; on 2 cores the default ca line took 20 min, README)"
 	@echo "make test     - run the test suite (what CI runs)"
 	@echo "make test-fast - unit and verification tests: no subprocess trims, no Snakemake (< 2 min)"
 	@echo "make lint     - ruff check and format check"
