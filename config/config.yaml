@@ -106,6 +106,8 @@ control:                           # the multicyclic IBC study (docs/study.md)
       coupling:
         max_iterations: 12         # static chain length; converged iterations copy forward
         relaxation: 0.67           # the plain rule (1) diverges in differential collective (docs/coupling.md)
+      step_size_study:             # the seed's Figs. 14 and 19 are CA studies; the lc model's closed
+        3P: {alpha_over_bound: [0.3, 0.7, 1.2]}   # loop (a hifi revolution per step) studies 3P only
   weights:
     w_z_diag: [0.5, 0, 1, 0, 1, 0, 0.5, 0, 1, 0, 1, 0]   # seed eq. 18
     w_theta: 1.0e-4                # d of W_theta = d I (seed eq. 17), per rad^2 (z nondimensional)
@@ -118,9 +120,9 @@ control:                           # the multicyclic IBC study (docs/study.md)
     rule: gradient                 # gradient (seed eq. 12) | deterministic (seed eq. 8)
     authority_deg: 3.0             # each step is projected onto the per-harmonic authority disc
     max_steps: 20                  # chain length; a converged chain copies its state forward
-    convergence:                   # converged when either change is below its tolerance
-      vi_rtol: 2.0e-3              # |VI_k - VI_k-1| / VI_0
-      dtheta_tol_deg: 0.005        # |theta_k - theta_k-1|
+    convergence:                   # converged at the controller's fixed point (docs/study.md):
+      stationarity_deg: 0.02       # the rule's next step from the last measurement, at the stability bound
+      vi_rtol: 2.0e-3              # and |VI_k - VI_k-1| / VI_0
     chains:                        # the closed-loop result of each combination and its step size:
       3P: {alpha_over_bound: 0.7}  # alpha as a fraction of the bound 2 / lambda_max (or `alpha:` in rad^2)
       2P+4P: {alpha_over_bound: 0.7}

@@ -16,6 +16,7 @@ from rotorcore.control import (
     ConvergenceTest,
     deterministic_iteration_matrix,
     deterministic_update,
+    fixed_point_residual,
     get_update_rule,
     gradient_update,
     linear_plant,
@@ -209,3 +210,61 @@ def test_non_converging_chain_raises_with_history():
     assert len(err.value.history) == 21
     with pytest.raises(InputError):
         gradient_update(t, z0, np.zeros(6), weights=w, alpha=-1.0)
+
+
+def test_fixed_point_residual_is_the_step_at_the_bound():
+    """On z = z0 + T theta the gradient of J/2 is H (theta - theta*), H = T^T W_z T + W_theta
+    (seed eqs. 6, 7), so the rule's next step at alpha_max = 2 / lambda_max(H) is
+    -alpha_max H (theta - theta*): zero at theta* and |alpha_max H e| at theta* + e."""
+    t, z0 = plant(11)
+    w = ControlWeights.build(6, w_theta=1e-4)
+    opt = theta_opt(t, z0, w)
+    h = t.T @ w.w_z @ t + w.w_theta
+    a_max = 2.0 / np.linalg.eigvalsh(h).max()
+    e = np.radians([0.1, -0.2, 0.05, 0.3, 0.0, -0.1])
+    for th, expected in ((opt, 0.0), (opt + e, np.linalg.norm(a_max * h @ e))):
+        z = z0 + t @ th
+        r = fixed_point_residual("gradient", t, z, th, weights=w)
+        assert r == pytest.approx(expected, abs=1e-14)
+        # the deterministic rule's step is the distance to theta* (one-step convergence)
+        r_det = fixed_point_residual("deterministic", t, z, th, weights=w)
+        assert r_det == pytest.approx(np.linalg.norm(th - opt), abs=1e-14)
+
+
+def test_stationarity_test_does_not_stop_a_small_step_chain():
+    """At 0.1 of the bound the control moves little per step while far from theta*: the
+    change-between-steps test stops such a chain early, the stationarity test only once the
+    step at the bound (|alpha_max H e| >= 2 lambda_min / lambda_max |e|) is below tolerance."""
+    t, z0 = plant(12)
+    w = ControlWeights.build(6, w_theta=1e-4)
+    opt = theta_opt(t, z0, w)
+    sb = stability_bound(t, w)
+    alpha = 0.1 * sb.alpha_max
+    tol = np.radians(0.005)
+    common = dict(weights=w, rule="gradient", alpha=alpha, raise_on_failure=False)
+    early = run_closed_loop(
+        linear_plant(t, z0), t, np.zeros(6), max_steps=2000,
+        convergence=ConvergenceTest(vi_rtol=2e-3, dtheta_tol=tol), **common,
+    )  # fmt: skip
+    late = run_closed_loop(
+        linear_plant(t, z0), t, np.zeros(6), max_steps=2000,
+        convergence=ConvergenceTest(vi_rtol=2e-3, dtheta_tol=None, stationarity_tol=tol),
+        **common,
+    )  # fmt: skip
+    assert early.converged and late.converged and late.reason == "stationary"
+    err_early = np.linalg.norm(early.theta[-1] - opt)
+    err_late = np.linalg.norm(late.theta[-1] - opt)
+    bound = tol * sb.lambda_max / (2.0 * sb.lambda_min)
+    assert err_late <= bound
+    assert err_early > 10 * err_late and late.n_steps > early.n_steps
+
+
+def test_stationarity_test_needs_its_residual_and_excludes_dtheta():
+    ct = ConvergenceTest(vi_rtol=1e-2, dtheta_tol=None, stationarity_tol=1e-4)
+    assert ct.reason([1.0, 0.5, 0.499], [[0.0], [1.0], [2.0]], 5e-5) == "stationary"
+    assert not ct([1.0, 0.5, 0.499], [[0.0], [1.0], [2.0]], 2e-4)  # not at the fixed point
+    assert not ct([1.0, 0.5, 0.3], [[0.0], [1.0], [2.0]], 5e-5)  # VI not settled
+    with pytest.raises(ValueError):
+        ct([1.0, 0.5], [[0.0], [1.0]])
+    with pytest.raises(InputError, match="not both"):
+        ConvergenceTest(vi_rtol=None, dtheta_tol=1e-6, stationarity_tol=1e-4)

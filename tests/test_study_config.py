@@ -123,3 +123,44 @@ def test_step_size_labels_round_trip():
     assert StepSize(0.5, True).resolve(0.04) == pytest.approx(0.02)
     with pytest.raises(InputError):
         StepSize.from_label("b-1")
+
+
+def test_a_model_has_its_own_step_size_study(config_copy):
+    """The shipped lc model studies the step size of 3P only (the seed's Figs. 14 and 19 are
+    CA studies); the ca model keeps closed_loop.step_size_study; the key is refused with a bad
+    step size and does not enter the coupling's hash (it chooses chains, not physics)."""
+    from rotorcore.coupling.loose import coupling_sha256
+
+    study = load_study(config_copy)
+    c = study.control
+    assert list(c.step_sizes("lc")) == [(3,)]
+    assert [s.value for s in c.step_sizes("lc")[(3,)]] == [0.3, 0.7, 1.2]
+    assert c.step_sizes("ca") == c.step_size_study and len(c.step_size_study) == 3
+    h0 = coupling_sha256(study)
+    edit_yaml(
+        config_copy,
+        lambda d: d["control"]["models"]["lc"]["step_size_study"].update(
+            {"3P": {"alpha_over_bound": [0.5]}}
+        ),
+    )
+    assert coupling_sha256(load_study(config_copy)) == h0
+    _refused(
+        config_copy,
+        lambda d: d["control"]["models"]["lc"]["step_size_study"].update(
+            {"3P": {"alpha_over_bound": [-0.5]}}
+        ),
+        "control.models.lc.step_size_study",
+    )
+
+
+def test_convergence_keys(config_copy):
+    """The shipped chains converge at the controller's fixed point (stationarity_deg); the
+    change-between-steps test (dtheta_tol_deg) is the alternative, not both."""
+    c = load_study(config_copy).control
+    assert c.stationarity_tol == pytest.approx(math.radians(0.02)) and c.dtheta_tol is None
+    _refused(
+        config_copy,
+        lambda d: d["control"]["closed_loop"]["convergence"].update(dtheta_tol_deg=0.005),
+        "control.closed_loop.convergence",
+        "not both",
+    )

@@ -136,7 +136,8 @@ def identify(study, baseline, cases, output, table=None, diagnostics=None, stabi
     ident = identify_t_matrix(np.array(thetas), np.array(zs), z_baseline=zb, harmonics=hs)
     # Stability bound of the gradient rule per combination (the alpha mapping)
     stab = []
-    combos = list(dict.fromkeys([*cs.combinations, *cs.chains, *cs.step_size_study]))
+    own = [c for m in cs.models.values() if m.step_size_study for c in m.step_size_study]
+    combos = list(dict.fromkeys([*cs.combinations, *cs.chains, *cs.step_size_study, *own]))
     for combo in combos:
         idx = control_indices(hs, combo)
         w = study_weights(cs, combo)

@@ -35,6 +35,7 @@ alpha B e_{k-1}``:
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -444,9 +445,20 @@ def step_size_report(
 class ConvergenceTest:
     """Convergence of a closed-loop chain.
 
-    Converged when ``|VI_k - VI_{k-1}| / VI_0 < vi_rtol`` or
-    ``||theta_k - theta_{k-1}|| < dtheta_tol``; either criterion may be
-    switched off with ``None``.
+    Two tests, chosen by which tolerances are given:
+
+    * **Stationarity** (``stationarity_tol`` set): converged when the step the
+      update rule would take next from the last measurement, at its stability
+      bound (:func:`fixed_point_residual`), is shorter than ``stationarity_tol``
+      *and* (if ``vi_rtol`` is set) ``|VI_k - VI_{k-1}| / VI_0 < vi_rtol``.  The
+      chain is then at the fixed point of its controller on the measured plant,
+      whatever its step size: a small step size or a VI plateau along the path
+      does not pass it.
+    * **Change between steps** (``stationarity_tol`` None): converged when
+      ``|VI_k - VI_{k-1}| / VI_0 < vi_rtol`` or ``||theta_k - theta_{k-1}|| <
+      dtheta_tol``; either criterion may be switched off with ``None``.  A
+      chain with a small step size, or one crossing a VI plateau, passes it
+      away from the fixed point (docs/study.md).
 
     Attributes
     ----------
@@ -454,23 +466,50 @@ class ConvergenceTest:
         Change of VI between steps relative to the first VI of the chain.
     dtheta_tol : float or None (rad)
         Euclidean norm of the control change between steps.
+    stationarity_tol : float or None (rad)
+        Euclidean norm of the rule's next step at its bound.
     """
 
     vi_rtol: float | None = 1e-3
     dtheta_tol: float | None = 1e-5
+    stationarity_tol: float | None = None
 
     def __post_init__(self):
-        if self.vi_rtol is None and self.dtheta_tol is None:
-            raise InputError("give vi_rtol, dtheta_tol or both", key="convergence")
-        for key in ("vi_rtol", "dtheta_tol"):
+        if self.vi_rtol is None and self.dtheta_tol is None and self.stationarity_tol is None:
+            raise InputError("give vi_rtol, dtheta_tol or stationarity_tol", key="convergence")
+        if self.stationarity_tol is not None and self.dtheta_tol is not None:
+            raise InputError(
+                "give dtheta_tol (change between steps) or stationarity_tol, not both",
+                key="convergence",
+            )
+        for key in ("vi_rtol", "dtheta_tol", "stationarity_tol"):
             v = getattr(self, key)
             if v is not None and not (np.isfinite(v) and v > 0):
                 raise InputError(f"expected a tolerance > 0, got {v!r}", key=f"convergence.{key}")
 
-    def reason(self, vi_history, theta_history) -> str | None:
-        """Which criterion holds at the last step (``None`` if neither)."""
+    def reason(self, vi_history, theta_history, stationarity=None) -> str | None:
+        """Which criterion holds at the last step (``None`` if none).
+
+        Parameters
+        ----------
+        vi_history : array_like, shape (n,)
+        theta_history : array_like, shape (n, p) (rad)
+        stationarity : float, optional (rad)
+            :func:`fixed_point_residual` at the last step; needed by the
+            stationarity test.
+        """
         vi = np.asarray(vi_history, dtype=float)
         th = np.asarray(theta_history, dtype=float)
+        if self.stationarity_tol is not None:
+            if stationarity is None:
+                raise ValueError("the stationarity test needs the fixed-point residual")
+            if th.shape[0] < 2 or not float(stationarity) < self.stationarity_tol:
+                return None
+            if self.vi_rtol is not None and not (
+                vi.size >= 2 and vi[0] > 0 and abs(vi[-1] - vi[-2]) / vi[0] < self.vi_rtol
+            ):
+                return None
+            return "stationary"
         if self.vi_rtol is not None and vi.size >= 2 and vi[0] > 0:
             if abs(vi[-1] - vi[-2]) / vi[0] < self.vi_rtol:
                 return "vi"
@@ -479,8 +518,58 @@ class ConvergenceTest:
                 return "dtheta"
         return None
 
-    def __call__(self, vi_history, theta_history) -> bool:
-        return self.reason(vi_history, theta_history) is not None
+    def __call__(self, vi_history, theta_history, stationarity=None) -> bool:
+        return self.reason(vi_history, theta_history, stationarity) is not None
+
+
+def fixed_point_residual(
+    rule: str,
+    T: np.ndarray,
+    z: np.ndarray,
+    theta: np.ndarray,
+    *,
+    weights: ControlWeights,
+    alpha_max: float | None = None,
+    a_max=None,
+) -> float:
+    """Length of the step the update rule would take next from ``(theta, z)`` (rad).
+
+    The gradient rule's step is taken at its stability bound ``alpha_max``
+    (``P[theta - alpha_max g] - theta``, the rate term off), so that the measure
+    does not shrink with the chain's own step size; the deterministic rule's
+    is its eq.-8 step.  Zero exactly at a fixed point of the rule (with the
+    authority projection: a stationary point of the constrained cost of seed
+    eq. 6 on the linear model ``T`` about the measurement).
+
+    Parameters
+    ----------
+    rule : str
+        ``"gradient"`` or ``"deterministic"``.
+    T : array_like, shape (m, p) (1/rad)
+    z : array_like, shape (m,)
+        The last measured response.
+    theta : array_like, shape (p,) (rad)
+        The control it was measured at.
+    weights : ControlWeights
+    alpha_max : float, optional (rad^2)
+        Stability bound of the gradient rule (:func:`stability_bound`);
+        computed from ``T`` when not given.
+    a_max : float or array_like (p / 2,), optional (rad)
+        Authority per harmonic.
+
+    Returns
+    -------
+    float (rad)
+    """
+    fn = get_update_rule(rule)
+    th = np.asarray(theta, dtype=float)
+    opts = {"a_max": a_max}
+    if rule == "gradient":
+        if alpha_max is None:
+            alpha_max = stability_bound(T, weights).alpha_max
+        opts["alpha"] = float(alpha_max)
+    nxt = np.asarray(fn(T, z, th, th, weights=weights, **opts), dtype=float)
+    return float(np.linalg.norm(nxt - th))
 
 
 @dataclass(frozen=True, eq=False)
@@ -579,6 +668,9 @@ def run_closed_loop(
             return float(vibration_index(z, beta1, beta2))
         return float(np.sqrt(max(z @ weights.w_z @ z, 0.0)))
 
+    a_bound = None
+    if test.stationarity_tol is not None and rule == "gradient":
+        a_bound = stability_bound(T, weights).alpha_max
     th = np.array(theta_init, dtype=float)
     z = np.asarray(plant(th), dtype=float)
     thetas, zs, vis = [th], [z], [index(z)]
@@ -593,7 +685,12 @@ def run_closed_loop(
         thetas.append(th)
         zs.append(z)
         vis.append(index(z))
-        reason = test.reason(vis, thetas)
+        r = None
+        if test.stationarity_tol is not None:
+            r = fixed_point_residual(
+                rule, T, z, th, weights=weights, alpha_max=a_bound, a_max=options.get("a_max")
+            )
+        reason = test.reason(vis, thetas, r)
         if reason is not None:
             break
     hist = ClosedLoopHistory(
@@ -730,6 +827,36 @@ def record_step(target, source, payload, k):
         f.attrs["closed_loop_step"] = k
 
 
+def chain_test(cs) -> ConvergenceTest:
+    """The convergence test of the study's chains (``control.closed_loop.convergence``)."""
+    return ConvergenceTest(
+        vi_rtol=cs.vi_rtol, dtheta_tol=cs.dtheta_tol, stationarity_tol=cs.stationarity_tol
+    )
+
+
+def chain_stationarity(setup: ChainSetup, z, theta) -> float:
+    """:func:`fixed_point_residual` of a chain at a full control vector ``theta`` (rad)."""
+    cs = setup.control
+    am = setup.info.get("alpha_max")
+    am = float(am) if am is not None and np.isfinite(am) else None
+    return fixed_point_residual(
+        cs.rule,
+        setup.t_sub,
+        np.asarray(z, dtype=float),
+        np.asarray(theta, dtype=float)[setup.indices],
+        weights=setup.weights,
+        alpha_max=am,
+        a_max=cs.closed_loop_authority,
+    )
+
+
+def stationarity_history(cl, n: int) -> np.ndarray:
+    """The chain's stationarity history from a step file's group (NaN where not recorded)."""
+    if "stationarity_history" in cl:
+        return np.asarray(cl["stationarity_history"], dtype=float).reshape(-1)
+    return np.full(n, np.nan)
+
+
 def start_chain(study, setup: ChainSetup, baseline, output) -> dict:
     """Step 0 of a chain: the baseline (theta = 0), no trim.  Returns the setup's info."""
     from rotorcore.control.results import read_kind, theta_of_trim
@@ -748,6 +875,7 @@ def start_chain(study, setup: ChainSetup, baseline, output) -> dict:
         "reason": "",
         "converged_at": -1,
     }
+    hist["stationarity_history"] = np.array([chain_stationarity(setup, hist["z_history"][0], th0)])
     with atomic_path(output) as tmp:
         record_step(tmp, baseline, chain_payload(setup, hist), 0)
     return dict(setup.info)
@@ -777,14 +905,17 @@ def step_chain(study, spec, setup: ChainSetup, previous, output) -> str:
         "lde_history": np.asarray(cl["lde_history"], dtype=float),
         "trimmed": np.asarray(cl["trimmed"], dtype=bool),
     }
+    hist["stationarity_history"] = stationarity_history(cl, hist["vi_history"].size)
     status, reason, conv_at = str(cl["status"]), str(cl["reason"]), int(cl["converged_at"])
 
-    def append(theta, z, vi, lde, trimmed):
+    def append(theta, z, vi, lde, trimmed, r=None):
         hist["theta_history"] = np.vstack([hist["theta_history"], theta])
         hist["z_history"] = np.vstack([hist["z_history"], z])
         hist["vi_history"] = np.append(hist["vi_history"], vi)
         hist["lde_history"] = np.append(hist["lde_history"], lde)
         hist["trimmed"] = np.append(hist["trimmed"], trimmed)
+        last = hist["stationarity_history"][-1] if r is None else r
+        hist["stationarity_history"] = np.append(hist["stationarity_history"], last)
 
     def payload(st, why, at):
         return chain_payload(
@@ -830,13 +961,16 @@ def step_chain(study, spec, setup: ChainSetup, previous, output) -> str:
         z_k = np.asarray(res.summary["z"], dtype=float)
         vi_k = float(res.summary["vi"])
         lde_k = float(res.summary["lift_to_drag_e"])
-        append(theta_k, z_k, vi_k, lde_k, True)
-        test = ConvergenceTest(vi_rtol=cs.vi_rtol, dtheta_tol=cs.dtheta_tol)
-        why = test.reason(hist["vi_history"], hist["theta_history"])
+        r_k = chain_stationarity(setup, z_k, theta_k)
+        append(theta_k, z_k, vi_k, lde_k, True, r_k)
+        why = chain_test(cs).reason(hist["vi_history"], hist["theta_history"], r_k)
         st, at = ("converged", k) if why else ("running", -1)
         record_step(staging, None, payload(st, why or "", at), k)
     amp = format_ibc(amp_phase_deg(theta_k, setup.harmonics, setup.combination))
-    line = f"step {k}: {amp}; VI {vi_k:.5f} (VI_0 {hist['vi_history'][0]:.5f}); {st}"
+    line = (
+        f"step {k}: {amp}; VI {vi_k:.5f} (VI_0 {hist['vi_history'][0]:.5f}); "
+        f"next step at the bound {math.degrees(r_k):.4f} deg; {st}"
+    )
     if cs.rule == "gradient":
         line += (
             f"; alpha {info['alpha']:.4g} rad^2 = {info['alpha_over_bound']:.3f} x bound "
@@ -871,6 +1005,7 @@ def chain_record(path) -> dict:
         "vi_history": np.asarray(cl["vi_history"], dtype=float),
         "lde_history": np.asarray(cl["lde_history"], dtype=float),
         "trimmed": np.asarray(cl["trimmed"], dtype=bool),
+        "stationarity_history": stationarity_history(cl, th.shape[0]),
         "theta": th[-1],
         "data": data,
     }
@@ -890,6 +1025,7 @@ def chain_summary(last, output, csv_path=None) -> dict:
             "vi": rec["vi_history"][k],
             "lift_to_drag_e": rec["lde_history"][k],
             "trimmed": bool(rec["trimmed"][k]),
+            "stationarity_deg": math.degrees(rec["stationarity_history"][k]),
         }
         for n, (a, p) in amp_phase_deg(rec["theta_history"][k], hs, use).items():
             row[f"A{n}_deg"] = a
@@ -926,6 +1062,9 @@ def chain_summary(last, output, csv_path=None) -> dict:
             )
         },
         "vi_history": vi.tolist(),
+        "stationarity_deg_history": [
+            None if not np.isfinite(v) else math.degrees(v) for v in rec["stationarity_history"]
+        ],
     }
     write_json_atomic(output, out)
     if csv_path:

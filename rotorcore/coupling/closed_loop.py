@@ -30,6 +30,7 @@ targets and the times) and ``step_<k>_hifi_state.h5`` (the hifi restart state).
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import sys
 import time
@@ -224,7 +225,7 @@ def lc_start_chain(study, setup, baseline, output, *, delta=None, state=None, st
     dict
         The chain setup's info and where the delta came from.
     """
-    from rotorcore.control.closed_loop import chain_payload, record_step
+    from rotorcore.control.closed_loop import chain_payload, chain_stationarity, record_step
     from rotorcore.control.results import read_kind, theta_of_trim
     from rotorcore.io import atomic_path
 
@@ -252,6 +253,7 @@ def lc_start_chain(study, setup, baseline, output, *, delta=None, state=None, st
         "reason": "",
         "converged_at": -1,
     }
+    hist["stationarity_history"] = np.array([chain_stationarity(setup, hist["z_history"][0], th0)])
     if state is not None and state_out is not None:
         _copy(state, state_out)
     with atomic_path(output) as tmp:
@@ -295,11 +297,13 @@ def lc_step_chain(study, setup, loop: LcLoop, previous, output, *, state_in=None
     """
     from rotorcore.ca.service import trim_case
     from rotorcore.control.closed_loop import (
-        ConvergenceTest,
         chain_payload,
+        chain_stationarity,
+        chain_test,
         get_update_rule,
         read_chain,
         record_step,
+        stationarity_history,
     )
     from rotorcore.control.results import amp_phase_deg, format_ibc
     from rotorcore.control.vector import IbcInput, expand_control
@@ -316,14 +320,17 @@ def lc_step_chain(study, setup, loop: LcLoop, previous, output, *, state_in=None
         "lde_history": np.asarray(cl["lde_history"], dtype=float),
         "trimmed": np.asarray(cl["trimmed"], dtype=bool),
     }
+    hist["stationarity_history"] = stationarity_history(cl, hist["vi_history"].size)
     status, reason, conv_at = str(cl["status"]), str(cl["reason"]), int(cl["converged_at"])
 
-    def append(theta, z, vi, lde, trimmed):
+    def append(theta, z, vi, lde, trimmed, r=None):
         hist["theta_history"] = np.vstack([hist["theta_history"], theta])
         hist["z_history"] = np.vstack([hist["z_history"], z])
         hist["vi_history"] = np.append(hist["vi_history"], vi)
         hist["lde_history"] = np.append(hist["lde_history"], lde)
         hist["trimmed"] = np.append(hist["trimmed"], trimmed)
+        last = hist["stationarity_history"][-1] if r is None else r
+        hist["stationarity_history"] = np.append(hist["stationarity_history"], last)
 
     def payload(st, why, at):
         return chain_payload(
@@ -406,9 +413,9 @@ def lc_step_chain(study, setup, loop: LcLoop, previous, output, *, state_in=None
     z_k = np.asarray(res.summary["z"], dtype=float)
     vi_k = float(res.summary["vi"])
     lde_k = float(res.summary["lift_to_drag_e"])
-    append(theta_k, z_k, vi_k, lde_k, True)
-    test = ConvergenceTest(vi_rtol=cs.vi_rtol, dtheta_tol=cs.dtheta_tol)
-    why = test.reason(hist["vi_history"], hist["theta_history"])
+    r_k = chain_stationarity(setup, z_k, theta_k)
+    append(theta_k, z_k, vi_k, lde_k, True, r_k)
+    why = chain_test(cs).reason(hist["vi_history"], hist["theta_history"], r_k)
     st, at = ("converged", k) if why else ("running", -1)
     lc = {
         "step": k,
@@ -431,7 +438,8 @@ def lc_step_chain(study, setup, loop: LcLoop, previous, output, *, state_in=None
     amp = format_ibc(amp_phase_deg(theta_k, setup.harmonics, setup.combination))
     line = (
         f"step {k}: {amp}; VI {vi_k:.5f} (motion trim {lc['motion_vi']:.5f}, VI_0 "
-        f"{hist['vi_history'][0]:.5f}); {st}; hifi L/W0 {hifi_summary['lift_over_w0']:.4f}; "
+        f"{hist['vi_history'][0]:.5f}); next step at the bound {math.degrees(r_k):.4f} deg; "
+        f"{st}; hifi L/W0 {hifi_summary['lift_over_w0']:.4f}; "
         + ", ".join(f"{a} {b:.1f} s" for a, b in times.items())
     )
     if cs.rule == "gradient":

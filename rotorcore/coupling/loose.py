@@ -444,6 +444,7 @@ def coupling_sha256(study) -> str:
     models = {}
     for name, m in ((study.raw.get("control") or {}).get("models") or {}).items():
         m = dict(m)
+        m.pop("step_size_study", None)  # chooses closed-loop chains, not what a coupling computes
         if "coupling" in m:
             m["coupling"] = {
                 k: v for k, v in dict(m["coupling"] or {}).items() if k not in STOPPING_KEYS

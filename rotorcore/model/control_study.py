@@ -27,7 +27,7 @@ is known only once ``T`` is identified.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from rotorcore.errors import InputError
 from rotorcore.model.harmonics import check_harmonics, format_combination, parse_combination
@@ -99,6 +99,9 @@ class ModelSpec:
     coupling : dict
         The ``coupling`` entry of an ``lc`` model (iterations, revolutions, tolerances;
         :class:`rotorcore.coupling.CouplingSettings` reads it).
+    step_size_study : dict of tuple to tuple of StepSize, or None
+        This model's step-size study, in place of ``control.closed_loop.step_size_study``
+        (None: that one).
     """
 
     name: str
@@ -107,6 +110,7 @@ class ModelSpec:
     delta_airloads: str | None = None
     hifi: dict = field(default_factory=dict)
     coupling: dict = field(default_factory=dict)
+    step_size_study: dict | None = None
 
     @property
     def inputs(self) -> tuple[str, ...]:
@@ -123,6 +127,8 @@ class ModelSpec:
         if self.aerodynamics == "lc":
             out["hifi"] = dict(self.hifi)
             out["coupling"] = dict(self.coupling)
+        # step_size_study is not here: it chooses chains, not what a trim computes (a rule
+        # param of the model's trims must not change with it); ControlStudy.as_dict has it.
         return out
 
 
@@ -189,7 +195,9 @@ class ControlStudy:
     closed_loop_authority : float (rad)
     max_steps : int
     vi_rtol : float
-    dtheta_tol : float (rad)
+    dtheta_tol : float or None (rad)
+    stationarity_tol : float or None (rad)
+        The chains' convergence test (:class:`rotorcore.control.closed_loop.ConvergenceTest`).
     chains : dict of tuple to StepSize
         The chosen step size of each closed-loop combination.
     step_size_study : dict of tuple to tuple of StepSize
@@ -213,6 +221,7 @@ class ControlStudy:
     max_steps: int = 20
     vi_rtol: float | None = 2e-3
     dtheta_tol: float | None = math.radians(0.005)
+    stationarity_tol: float | None = None
     chains: dict = field(default_factory=dict)
     step_size_study: dict = field(default_factory=dict)
     parametric_combination: tuple[int, ...] | None = None
@@ -250,6 +259,13 @@ class ControlStudy:
                 uniq.append(item)
         return uniq
 
+    def step_sizes(self, model: str | None = None) -> dict:
+        """The step-size study of ``model`` (its own, else ``closed_loop.step_size_study``)."""
+        spec = self.models.get(model) if model is not None else None
+        if spec is not None and spec.step_size_study is not None:
+            return spec.step_size_study
+        return self.step_size_study
+
     def chosen_chains(self) -> list[tuple[str, str]]:
         """(combination, step label) of the chosen chain of each closed-loop combination."""
         return [(format_combination(c), self.chain_label(s)) for c, s in self.chains.items()]
@@ -281,9 +297,20 @@ class ControlStudy:
             "max_steps": self.max_steps,
             "vi_rtol": self.vi_rtol,
             "dtheta_tol_deg": None if self.dtheta_tol is None else math.degrees(self.dtheta_tol),
+            "stationarity_deg": (
+                None if self.stationarity_tol is None else math.degrees(self.stationarity_tol)
+            ),
             "chains": {format_combination(c): s.label for c, s in self.chains.items()},
             "step_size_study": {
                 format_combination(c): [s.label for s in v] for c, v in self.step_size_study.items()
+            },
+            "model_step_size_study": {
+                name: {
+                    format_combination(c): [s.label for s in v]
+                    for c, v in m.step_size_study.items()
+                }
+                for name, m in self.models.items()
+                if m.step_size_study is not None
             },
         }
 
@@ -396,6 +423,12 @@ def load_control_study(data: dict, file: str = "", base_dir=".") -> ControlStudy
     models = {}
     for name, m in ctrl["models"].items():
         models[name] = model_spec(name, m, base_dir, file)
+        if "step_size_study" in m:
+            own = {}
+            for c, spec in m["step_size_study"].items():
+                key = f"control.models.{name}.step_size_study.{c}"
+                own[_combo(c, key, hs, file)] = _steps(spec, key, many=True)
+            models[name] = replace(models[name], step_size_study=own)
     w = ctrl.get("weights", {})
     combos = tuple(
         _combo(c, f"control.combinations.{i}", hs, file) for i, c in enumerate(ctrl["combinations"])
@@ -450,6 +483,20 @@ def load_control_study(data: dict, file: str = "", base_dir=".") -> ControlStudy
                 file=file,
                 key=key,
             )
+    # The chains' convergence test (rotorcore.control.closed_loop.ConvergenceTest): the
+    # stationarity test when stationarity_deg is given (the default configuration), else the
+    # change between steps (vi_rtol or dtheta_tol_deg).
+    if "stationarity_deg" in conv and "dtheta_tol_deg" in conv:
+        raise InputError(
+            "give stationarity_deg (the controller's fixed point) or dtheta_tol_deg "
+            "(the change between steps), not both",
+            file=file,
+            key="control.closed_loop.convergence",
+        )
+    if "stationarity_deg" in conv:
+        stationarity_tol, dtheta_tol = math.radians(conv["stationarity_deg"]), None
+    else:
+        stationarity_tol, dtheta_tol = None, math.radians(conv.get("dtheta_tol_deg", 0.005))
     return ControlStudy(
         harmonics=hs,
         amplitudes_deg=tuple(a for a in amps if a > 0),
@@ -469,7 +516,8 @@ def load_control_study(data: dict, file: str = "", base_dir=".") -> ControlStudy
         ),
         max_steps=int(max_steps),
         vi_rtol=conv.get("vi_rtol", 2e-3),
-        dtheta_tol=math.radians(conv.get("dtheta_tol_deg", 0.005)),
+        dtheta_tol=dtheta_tol,
+        stationarity_tol=stationarity_tol,
         chains=chains,
         step_size_study=study,
         parametric_combination=p_combo,

@@ -206,7 +206,10 @@ properties:
             additionalProperties: false
             properties:
               vi_rtol: {type: number, exclusiveMinimum: 0}
-              dtheta_tol_deg: {type: number, exclusiveMinimum: 0}
+              dtheta_tol_deg: {type: number, exclusiveMinimum: 0,
+                               description: converged when the control changes less between steps (or VI does)}
+              stationarity_deg: {type: number, exclusiveMinimum: 0,
+                                 description: converged when the rule's next step at its stability bound is shorter and VI settled (docs/study.md)}
           chains:
             type: object
             propertyNames: {$ref: "#/properties/control/$defs/combination"}
@@ -268,6 +271,11 @@ properties:
                     sfs: {type: boolean, description: the subfilter-scale vortex-stretching model with its dynamic coefficient (docs/hifi.md)}
                     sfs_average: {type: number, exclusiveMinimum: 0, maximum: 1,
                                   description: dt/T of the SFS model's Lagrangian average per 5 deg of azimuth}
+            step_size_study:
+              type: object
+              description: this model's step-size study, in place of control.closed_loop.step_size_study
+              propertyNames: {$ref: "#/properties/control/$defs/combination"}
+              additionalProperties: {$ref: "#/properties/control/$defs/alpha_list"}
             coupling:
               type: object
               description: loose-coupling iterations of an lc model

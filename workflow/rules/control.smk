@@ -182,7 +182,7 @@ rule sweep_check:
 
 
 CL_KEYS = ("w_z_diag", "w_theta", "w_dtheta", "rule", "closed_loop_authority_deg", "vi_rtol",
-           "dtheta_tol_deg")
+           "dtheta_tol_deg", "stationarity_deg")
 
 
 rule closed_loop_start:

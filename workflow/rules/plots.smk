@@ -1,6 +1,13 @@
 # Figures of the study (rotorcore plot FIGURE), one rule per figure; all flagged for the report.
 F = f"{RES}/{{model}}/figures"
-STEP_COMBOS = [format_combination(c) for c in CONTROL.step_size_study] if CONTROL.rule == "gradient" else []
+def step_combos(model):
+    """Combinations of the model's step-size study (its own or closed_loop.step_size_study)."""
+    if CONTROL.rule != "gradient":
+        return []
+    return [format_combination(c) for c in CONTROL.step_sizes(model)]
+
+
+
 SINGLE = [n for n in CONTROL.harmonics]
 
 
@@ -65,7 +72,7 @@ rule fig_openloop:
 
 def step_size_chains(w):
     combo = tuple(int(h[:-1]) for h in w.combo.split("+"))
-    steps = CONTROL.step_size_study[combo]
+    steps = CONTROL.step_sizes(w.model)[combo]
     return [f"{chain_dir(w.model, w.combo, s.label)}/chain.json" for s in steps]
 
 
@@ -192,7 +199,7 @@ def figures(model):
     out = [f"{RES}/{model}/figures/{n}.png" for n in (
         "sweep_response_phase", "sweep_response_amplitude", "sweep_check_vi", "openloop_vi",
         "closed_loop_vi", "hub_loads", "optimal_ibc", "actuation_waveforms")]
-    out += [f"{RES}/{model}/figures/step_size_{c}.png" for c in STEP_COMBOS]
+    out += [f"{RES}/{model}/figures/step_size_{c}.png" for c in step_combos(model)]
     if CONTROL.parametric_combination is not None:
         out.append(f"{RES}/{model}/figures/parametric_check.png")
     if CONTROL.disk_combination is not None:
