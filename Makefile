@@ -55,8 +55,19 @@ $(STAMP): requirements.lock pyproject.toml
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	@touch $(STAMP)
 
+# The study's jobs run in a job server that has imported rotorcore once (rotorcore/jobserver.py,
+# docs/performance.md "The job server"); JOBSERVER=0 runs each job in its own process.
+JOBSERVER ?= 1
+ifeq ($(JOBSERVER),1)
+  WITH_JOBSERVER = $(BIN)/python -m rotorcore.jobserver run --log results/$(1)/logs/jobserver.jsonl --
+endif
+# Byte-compiled modules for the job processes (where PYTHONDONTWRITEBYTECODE is set, every
+# process would otherwise compile rotorcore's sources again: 0.3 s each)
+PYC = $(BIN)/python -m compileall -q rotorcore > /dev/null 2>&1 || true
+
 run: $(STAMP)
-	$(BIN)/snakemake --cores $(CORES) --config profile=$(RUN_PROFILE) --rerun-triggers mtime params input code $(SNAKE_ARGS)
+	@$(PYC)
+	$(call WITH_JOBSERVER,$(RUN_PROFILE)) $(BIN)/snakemake --cores $(CORES) --config profile=$(RUN_PROFILE) --rerun-triggers mtime params input code $(SNAKE_ARGS)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
@@ -83,7 +94,8 @@ bench-threads: $(STAMP)
 
 report: $(STAMP)
 	$(need_profile)
-	$(BIN)/snakemake --cores $(CORES) --config profile=$(STUDY_PROFILE) --rerun-triggers mtime params input code $(SNAKE_ARGS)
+	@$(PYC)
+	$(call WITH_JOBSERVER,$(STUDY_PROFILE)) $(BIN)/snakemake --cores $(CORES) --config profile=$(STUDY_PROFILE) --rerun-triggers mtime params input code $(SNAKE_ARGS)
 	$(BIN)/snakemake --cores $(CORES) --config profile=$(STUDY_PROFILE) $(SNAKE_ARGS) --report results/$(STUDY_PROFILE)/report.html
 
 ARCHIVE ?= results/archive/rotorcore-results-$(STUDY_PROFILE).tar.gz
