@@ -87,7 +87,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/run.py
 
 bench-trim: $(STAMP)
-	$(BIN)/python bench/bench_trim_cpu.py --profile $(RUN_PROFILE)
+	$(BIN)/python bench/bench_trim_cpu.py --profile $(RUN_PROFILE) --jobserver
 
 bench-threads: $(STAMP)
 	$(BIN)/python bench/bench_threads.py --profile quick

@@ -6,8 +6,13 @@ and one BLAS thread (a job's share of 2 cores when two run side by side).  Repor
 of the process (user + system, from ``getrusage``; on a shared machine far steadier than the
 wall time), the wall time, the response solves of the trim and the load average (all users).
 
-Run: ``python bench/bench_trim_cpu.py [--profile default] [--repeats 3] [--threads 1]``;
-``make bench-trim`` runs it at the default profile.
+With ``--jobserver`` every run is also made as the study runs it under ``make run``: its
+``python -m rotorcore.cli`` forwarded to a job server (rotorcore/jobserver.py) that forks the
+job from a process that has imported rotorcore once.  The CPU time of such a run is that of
+the server's child (``wait4``, from the server's job log) plus that of the forwarding process.
+
+Run: ``python bench/bench_trim_cpu.py [--profile default] [--repeats 3] [--threads 1]
+[--jobserver]``; ``make bench-trim`` runs it at the default profile with ``--jobserver``.
 """
 
 from __future__ import annotations
@@ -30,9 +35,13 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = [(3, 1.0, 30.0), (2, 2.0, 210.0), (4, 0.5, 120.0)]
 
 
-def _run(args, threads):
+def _run(args, threads, server=None):
     env = dict(os.environ)
+    env.pop("ROTORCORE_JOBSERVER", None)
     env.update(PYTHONPATH=str(ROOT), NUMBA_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS="1")
+    if server is not None:
+        env["ROTORCORE_JOBSERVER"] = server[0]
+        n_log = len(server[1].read_text().splitlines()) if server[1].exists() else 0
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0, l0 = time.perf_counter(), os.getloadavg()[0]
     p = subprocess.run(
@@ -44,7 +53,48 @@ def _run(args, threads):
     wall = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    if server is not None:  # the server's child: its own line of the job log
+        recs = [json.loads(x) for x in server[1].read_text().splitlines()[n_log:]]
+        if len(recs) != 1:
+            raise RuntimeError(f"the job did not run in the server: {recs}")
+        cpu += recs[0]["cpu_s"]
     return {"rc": p.returncode, "cpu": cpu, "wall": wall, "load": (l0, os.getloadavg()[0])}
+
+
+class _Server:
+    """A job server (rotorcore.jobserver serve) for the served runs: (socket, job log)."""
+
+    def __enter__(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        path, log = Path(self.tmp.name) / "s", Path(self.tmp.name) / "jobs.jsonl"
+        r, w = os.pipe()
+        env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1")
+        env.pop("NUMBA_NUM_THREADS", None)
+        self.proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "rotorcore.jobserver",
+                "serve",
+                str(path),
+                "--ready-fd",
+                str(w),
+                "--log",
+                str(log),
+            ],  # fmt: skip
+            pass_fds=(w,),
+            env=env,
+        )
+        os.close(w)
+        with os.fdopen(r, "rb") as f:
+            if f.readline().strip() != b"ready":
+                raise RuntimeError("the job server did not start")
+        return str(path), log
+
+    def __exit__(self, *exc):
+        self.proc.terminate()
+        self.proc.wait(timeout=60)
+        self.tmp.cleanup()
 
 
 def _solves(path):
@@ -56,20 +106,29 @@ def _solves(path):
         return None
 
 
-def measure(profile="default", repeats=3, threads=1):
+def measure(profile="default", repeats=3, threads=1, jobserver=False):
+    import contextlib
+
     cfg = str(ROOT / "config" / "config.yaml")
     rows = []
-    with tempfile.TemporaryDirectory() as tmp:
+    modes = [("", None)]
+    with tempfile.TemporaryDirectory() as tmp, contextlib.ExitStack() as stack:
+        if jobserver:
+            modes.append((", job server", stack.enter_context(_Server())))
         base = Path(tmp) / "baseline.h5"
         for rep in range(repeats):
-            r = _run(["trim", cfg, "--profile", profile, "-o", str(base)], threads)
-            rows.append(("cold trim (`rotorcore trim`)", rep, r, _solves(base)))
+            for tag, server in modes:
+                r = _run(["trim", cfg, "--profile", profile, "-o", str(base)], threads, server)
+                rows.append((f"cold trim (`rotorcore trim`){tag}", rep, r, _solves(base)))
             for n, a, p in CASES:
-                out = Path(tmp) / f"case_{n}_{a}_{p}.h5"
-                args = ["sweep-case", cfg, "--profile", profile, "--ibc", f"{n}:{a}@{p}",
-                        "--from", str(base), "-o", str(out)]  # fmt: skip
-                r = _run(args, threads)
-                rows.append((f"sweep case {n}P {a:g} deg @ {p:g} deg", rep, r, _solves(out)))
+                for tag, server in modes:
+                    out = Path(tmp) / f"case_{n}_{a}_{p}.h5"
+                    args = ["sweep-case", cfg, "--profile", profile, "--ibc", f"{n}:{a}@{p}",
+                            "--from", str(base), "-o", str(out)]  # fmt: skip
+                    r = _run(args, threads, server)
+                    rows.append(
+                        (f"sweep case {n}P {a:g} deg @ {p:g} deg{tag}", rep, r, _solves(out))
+                    )
     return rows
 
 
@@ -78,7 +137,8 @@ def markdown(profile, repeats, threads, rows):
         "### Trim jobs, CPU time (bench/bench_trim_cpu.py)",
         "",
         f"Profile `{profile}`, config/config.yaml (free wake, Leishman-Beddoes sections with "
-        f"dynamic stall), 200 kt, LO 0.2; a fresh process per run, {threads} numba thread(s), "
+        f"dynamic stall), 200 kt, LO 0.2; a fresh process per run (or a job server's child), "
+        f"{threads} numba thread(s), "
         f"one BLAS thread; {repeats} repetitions, interleaved.",
         "",
         "| run | CPU median (s) | CPU min (s) | wall median (s) | response solves | failed "
@@ -102,7 +162,7 @@ def markdown(profile, repeats, threads, rows):
 
 
 def run() -> str:
-    return markdown("default", 3, 1, measure("default", 3, 1))
+    return markdown("default", 3, 1, measure("default", 3, 1, jobserver=True))
 
 
 if __name__ == "__main__":
@@ -110,5 +170,7 @@ if __name__ == "__main__":
     ap.add_argument("--profile", default="default")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--jobserver", action="store_true", help="also each run in a job server")
     a = ap.parse_args()
-    print(markdown(a.profile, a.repeats, a.threads, measure(a.profile, a.repeats, a.threads)))
+    rows = measure(a.profile, a.repeats, a.threads, a.jobserver)
+    print(markdown(a.profile, a.repeats, a.threads, rows))

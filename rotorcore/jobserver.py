@@ -199,7 +199,7 @@ def serve(path, ready_fd=None, log_path=None):
     sel = selectors.DefaultSelector()
     sel.register(listener, selectors.EVENT_READ, "listen")
     sel.register(wake_r, selectors.EVENT_READ, "wake")
-    children = {}  # pid -> (connection, arguments, start time)
+    children = {}  # pid -> (connection, (arguments, working directory), start time)
     log = open(log_path, "a") if log_path else None
     if ready_fd is not None:
         os.write(ready_fd, b"ready\n")
@@ -266,7 +266,7 @@ def _reap(children, sel, log=None):
             return
         if pid == 0:
             return
-        conn, args, t0 = children.pop(pid, (None, None, None))
+        conn, (args, cwd), t0 = children.pop(pid, (None, (None, None), None))
         if conn is None:
             continue
         code = os.waitstatus_to_exitcode(status)
@@ -276,6 +276,7 @@ def _reap(children, sel, log=None):
             rec = {
                 "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
                 "args": args,
+                "cwd": cwd,
                 "status": code,
                 "wall_s": round(time.monotonic() - t0, 3),
                 "cpu_s": round(ru.ru_utime + ru.ru_stime, 3),
@@ -316,7 +317,7 @@ def _start(conn, listener, children, wake_r, wake_w, signature):
     if pid:
         for fd in fds:
             os.close(fd)
-        return pid, req["args"]
+        return pid, (req["args"], req["cwd"])
     # the child: the job's process, from here on
     code = 1
     try:
