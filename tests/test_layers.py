@@ -39,6 +39,7 @@ LAYERS = {
     "control": 6,
     "plots": 6,
     "cli": 7,
+    "jobserver": 7,  # forks the command line's verbs (it imports rotorcore.cli)
 }
 
 
