@@ -23,9 +23,9 @@ PARTS = [
     ("`lc` frozen-delta sweep", r"^lc/sweep/"),
     ("`ca` sweep", r"^ca/sweep/"),
     ("`lc` Fig. 9 points (coupling chains)", r"^lc/fig9/"),
-    ("`lc` closed-loop chains", r"^lc/(closed_loop|lc_closed_loop)"),
+    ("`lc` closed-loop chains", r"^lc/closedloop/"),
     ("`lc` coupling (the LC baseline)", r"^lc/coupling/"),
-    ("`ca` closed-loop chains", r"^ca/closed_loop"),
+    ("`ca` closed-loop chains", r"^ca/closedloop/"),
     ("everything else", r""),
 ]
 

@@ -361,17 +361,21 @@ def _start(conn, listener, children, wake_r, wake_w, signature):
 
 
 def _set_threads():
-    """numba's thread count of the job (its NUMBA_NUM_THREADS, at most the server's)."""
-    import numba
+    """numba's settings of the job, read from its environment as a fresh process reads them.
 
-    want = os.environ.get("NUMBA_NUM_THREADS")
-    n = numba.config.NUMBA_NUM_THREADS
-    if want:
-        try:
-            n = max(1, min(int(want), n))
-        except ValueError:
-            pass
-    numba.set_num_threads(n)
+    numba reads its ``NUMBA_*`` variables at import (the server's) and again at every
+    compilation, where a changed ``NUMBA_NUM_THREADS`` after the thread pool was launched is
+    an error; the pool's size is fixed at the import of its module.  The child re-reads them
+    before anything launches the pool (the server never does), and sizes the pool by the
+    job's ``NUMBA_NUM_THREADS``.
+    """
+    from numba.core import config
+    from numba.np.ufunc import parallel
+
+    if parallel._is_initialized:  # the server ran a parallel kernel: not fork-safe
+        raise RuntimeError("numba's thread pool was launched in the job server")
+    config.reload_config()
+    parallel.NUM_THREADS = parallel.get_thread_count()
 
 
 # ----------------------------------------------------------------------------- the wrapper

@@ -33,7 +33,7 @@ CONFIG = ROOT / "config" / "config.yaml"
 def _env(**extra):
     env = dict(os.environ)
     env.pop(jobserver.ENV, None)
-    env.update(NUMBA_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", **extra)
+    env.update({"NUMBA_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", **extra})
     return env
 
 
@@ -248,3 +248,30 @@ def test_run_wrapper_serves_the_command_and_stops(tmp_path):
         timeout=300,
     )
     assert p.returncode == 7
+
+
+def test_child_takes_the_jobs_thread_count():
+    """A child whose job asks for fewer numba threads than the server has: the pool is the
+    job's size and a parallel kernel loaded in the child runs (the numba settings re-read as
+    a fresh process would; a stale NUMBA_NUM_THREADS is an error in numba's recompilation)."""
+    code = (
+        "import os, numpy as np, numba\n"
+        "from rotorcore import jobserver\n"
+        "from rotorcore.kernels.vortex_lattice import ring_influence_kernel as k\n"
+        "assert numba.config.NUMBA_NUM_THREADS == 2\n"
+        "os.environ['NUMBA_NUM_THREADS'] = '1'\n"
+        "jobserver._set_threads()\n"
+        "p = np.zeros((3, 3)); n = np.tile([0.0, 0.0, 1.0], (3, 1))\n"
+        "c = np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]], float) + 5.0\n"
+        "A = k(*p.T.copy(), *n.T.copy(), c, np.full((1, 4), 1e-3))\n"
+        "print(numba.get_num_threads(), numba.config.NUMBA_NUM_THREADS, A.shape)\n"
+    )
+    p = subprocess.run(
+        [sys.executable, "-c", code],
+        env=_env(NUMBA_NUM_THREADS="2"),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split()[:2] == ["1", "1"]
