@@ -44,38 +44,6 @@ RC = f"NUMBA_NUM_THREADS=${{OMP_NUM_THREADS:-1}} OPENBLAS_NUM_THREADS=1 {sys.exe
 TRIM_THREADS = 1
 
 
-# ---- scheduling priorities ------------------------------------------------------------------
-# Snakemake starts the ready jobs of highest priority first (default 0). The study's longest
-# chain of dependent jobs is the lc line's: its coupling at the study condition (one iteration
-# after the other), then its sweep and identification, then its closed-loop chains (a hifi
-# revolution per step, one step after the other). Without priorities the scheduler filled the
-# cores with the ca sweep and the Fig. 9 coupling chains while that line waited: in the quick
-# study the lc sweep started 21 min into the run and the lc chains then ran alone for the last
-# 13 min (docs/performance.md, "Scheduling priorities"). In order:
-PRIORITY = {
-    "baseline": 10,  # every trim of its model waits for it (and it takes all cores)
-    "coupling": 9,  # the lc coupling at the study condition
-    "lc_chain": 8,  # the lc closed-loop chains
-    "lc_line": 7,  # the lc sweep and identification (the chains wait for them)
-    "lc_after": 6,  # the lc parametric check, open loop
-    "fig9_chain": 4,  # the Fig. 9 coupling chains (long, but nothing waits for them)
-    "ca_chain": 2,  # the ca closed-loop chains (short trims)
-    "ca_line": 1,  # the ca sweep, identification, open loop
-}
-
-
-def model_priority(lc, other):
-    """``priority:`` of a rule with a {model} wildcard: PRIORITY[lc] for the jobs of an lc
-    model, PRIORITY[other] for the others'."""
-
-    def priority(wildcards):
-        m = getattr(wildcards, "model", None)
-        is_lc = m is not None and CONTROL.models[m].aerodynamics == "lc"
-        return PRIORITY[lc if is_lc else other]
-
-    return priority
-
-
 # ---- control study helpers (workflow/rules/control.smk) --------------------------------------
 import hashlib
 import json

@@ -72,7 +72,7 @@ rule baseline:
     # scheduler fills the cores with one-thread jobs of the other model's line (the lc coupling,
     # its sweep and chains) and a job asking for all cores never finds them free: in the
     # two-model default study the ca baseline waited more than 50 minutes.
-    priority: PRIORITY["baseline"]
+    priority: 10
     log:
         f"{R}/logs/baseline.log",
     benchmark:
@@ -98,7 +98,6 @@ rule sweep_case:
         model_spec=model_spec,
         delta=delta_arg,
     threads: TRIM_THREADS
-    priority: model_priority("lc_line", "ca_line")
     log:
         f"{R}/logs/sweep/{{n}}P_a{{amp}}_p{{phase}}.log",
     benchmark:
@@ -123,7 +122,6 @@ rule identify:
                          caption="../report/stability.rst"),
     params:
         control=control_key("harmonics", "w_z_diag", "w_theta", "w_dtheta"),
-    priority: model_priority("lc_line", "ca_line")
     log:
         f"{R}/logs/identify.log",
     benchmark:
@@ -148,7 +146,6 @@ rule openloop:
         delta=delta_arg,
         control=control_key("w_z_diag", "w_theta", "w_dtheta", "open_loop_authority_deg"),
     threads: TRIM_THREADS
-    priority: model_priority("lc_after", "ca_line")
     log:
         f"{R}/logs/openloop/{{combo}}.log",
     benchmark:
@@ -199,7 +196,6 @@ rule closed_loop_start:
         model=CA_RE,
     params:
         control=control_key(*CL_KEYS),
-    priority: PRIORITY["ca_chain"]
     log:
         f"{R}/logs/closedloop/{{combo}}/{{alpha}}/step_0.log",
     benchmark:
@@ -228,7 +224,6 @@ rule closed_loop_step:
         model_spec=model_spec,
         control=control_key(*CL_KEYS),
     threads: TRIM_THREADS
-    priority: PRIORITY["ca_chain"]
     log:
         f"{R}/logs/closedloop/{{combo}}/{{alpha}}/step_{{k}}.log",
     benchmark:

@@ -84,7 +84,6 @@ rule couple_ca0:
         spec=coupling_spec,
         condition=chain_condition,
         record=_record_failed,
-    priority: lambda w: PRIORITY["coupling" if w.chain == "coupling" else "fig9_chain"]
     log:
         f"{RES}/{{model}}/logs/{{chain}}/ca_0.log",
     benchmark:
@@ -112,7 +111,6 @@ rule couple_hifi:
         spec=coupling_spec,
         condition=chain_condition,
         restart=lambda w, input: f"--restart {input.state[0]}" if input.state else "",
-    priority: lambda w: PRIORITY["coupling" if w.chain == "coupling" else "fig9_chain"]
     log:
         f"{RES}/{{model}}/logs/{{chain}}/hifi_{{k}}.log",
     benchmark:
@@ -147,7 +145,6 @@ rule couple_ca:
         spec=lambda w: coupling_spec(w, stopping=True),
         condition=chain_condition,
         final=_ca_final,
-    priority: lambda w: PRIORITY["coupling" if w.chain == "coupling" else "fig9_chain"]
     log:
         f"{RES}/{{model}}/logs/{{chain}}/ca_{{k}}.log",
     benchmark:

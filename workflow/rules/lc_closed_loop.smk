@@ -23,7 +23,6 @@ rule lc_closed_loop_start:
     params:
         control=control_key(*CL_KEYS),
         model_spec=model_spec,
-    priority: PRIORITY["lc_chain"]
     log:
         f"{R}/logs/closedloop/{{combo}}/{{alpha}}/step_0.log",
     benchmark:
@@ -52,7 +51,6 @@ rule lc_closed_loop_step:
         physics=PHYSICS,
         model_spec=model_spec,
         control=control_key(*CL_KEYS),
-    priority: PRIORITY["lc_chain"]
     log:
         f"{R}/logs/closedloop/{{combo}}/{{alpha}}/step_{{k}}.log",
     benchmark:
@@ -77,7 +75,6 @@ rule lc_parametric_case:
     params:
         physics=PHYSICS,
         model_spec=model_spec,
-    priority: PRIORITY["lc_after"]
     log:
         f"{R}/logs/parametric/{{combo}}/{{pcase}}.log",
     benchmark:
