@@ -65,30 +65,14 @@ class _Server:
     """A job server (rotorcore.jobserver serve) for the served runs: (socket, job log)."""
 
     def __enter__(self):
+        from rotorcore import jobserver
+
         self.tmp = tempfile.TemporaryDirectory()
         path, log = Path(self.tmp.name) / "s", Path(self.tmp.name) / "jobs.jsonl"
-        r, w = os.pipe()
-        env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1")
-        env.pop("NUMBA_NUM_THREADS", None)
-        self.proc = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "rotorcore.jobserver",
-                "serve",
-                str(path),
-                "--ready-fd",
-                str(w),
-                "--log",
-                str(log),
-            ],  # fmt: skip
-            pass_fds=(w,),
-            env=env,
-        )
-        os.close(w)
-        with os.fdopen(r, "rb") as f:
-            if f.readline().strip() != b"ready":
-                raise RuntimeError("the job server did not start")
+        env = dict(os.environ, PYTHONPATH=str(ROOT))
+        self.proc, ready = jobserver.start(str(path), str(log), env)
+        if not ready:
+            raise RuntimeError("the job server did not start")
         return str(path), log
 
     def __exit__(self, *exc):

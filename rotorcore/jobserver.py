@@ -379,6 +379,31 @@ def _set_threads():
 
 
 # ----------------------------------------------------------------------------- the wrapper
+def start(path, log_path=None, env=None):
+    """Start ``python -m rotorcore.jobserver serve path`` and wait until it serves.
+
+    ``env`` (default this process's) is the server's environment without
+    ``NUMBA_NUM_THREADS`` (numba's default, every core: each child sets its job's) and with
+    one BLAS thread unless it says otherwise.  Returns ``(process, ready)``, ``ready`` False
+    when the server stopped before serving.
+    """
+    import subprocess
+
+    env = dict(os.environ if env is None else env)
+    env.pop("NUMBA_NUM_THREADS", None)
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
+    r, w = os.pipe()
+    cmd = [sys.executable, "-m", "rotorcore.jobserver", "serve", path, "--ready-fd", str(w)]
+    if log_path:
+        os.makedirs(os.path.dirname(os.path.abspath(log_path)), exist_ok=True)
+        cmd += ["--log", os.path.abspath(log_path)]
+    server = subprocess.Popen(cmd, env=env, pass_fds=(w,), stdin=subprocess.DEVNULL)
+    os.close(w)
+    with os.fdopen(r, "rb") as f:
+        ready = f.readline().strip() == b"ready"
+    return server, ready
+
+
 def run(command, log_path=None):
     """Start a server, run ``command`` with ``ROTORCORE_JOBSERVER`` set, stop the server.
 
@@ -392,26 +417,9 @@ def run(command, log_path=None):
 
     tmp = tempfile.mkdtemp(prefix="rotorcore-js-")
     path = os.path.join(tmp, "socket")
-    env = dict(os.environ)
-    # the server's numba may use every core; each child sets its job's NUMBA_NUM_THREADS
-    env.pop("NUMBA_NUM_THREADS", None)
-    env.setdefault("OPENBLAS_NUM_THREADS", "1")
-    r, w = os.pipe()
-    cmd = [sys.executable, "-m", "rotorcore.jobserver", "serve", path, "--ready-fd", str(w)]
-    if log_path:
-        os.makedirs(os.path.dirname(os.path.abspath(log_path)), exist_ok=True)
-        cmd += ["--log", os.path.abspath(log_path)]
-    server = subprocess.Popen(
-        cmd,
-        env=env,
-        pass_fds=(w,),
-        stdin=subprocess.DEVNULL,
-    )
-    os.close(w)
-    with os.fdopen(r, "rb") as f:
-        ready = f.readline()
+    server, ready = start(path, log_path)
     job_env = dict(os.environ)
-    if ready.strip() == b"ready":
+    if ready:
         job_env[ENV] = path
     else:
         print(

@@ -53,25 +53,9 @@ def server(tmp_path_factory):
     """A running server: (socket path, its job log)."""
     d = tmp_path_factory.mktemp("js")
     path, log = str(d / "s"), d / "jobs.jsonl"
-    r, w = os.pipe()
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "rotorcore.jobserver",
-            "serve",
-            path,
-            "--ready-fd",
-            str(w),
-            "--log",
-            str(log),
-        ],  # fmt: skip
-        pass_fds=(w,),
-        env=_env(),
-    )
-    os.close(w)
-    with os.fdopen(r, "rb") as f:
-        assert f.readline().strip() == b"ready"
+    # as `jobserver run` starts it: numba's default thread count (every core), one BLAS thread
+    proc, ready = jobserver.start(path, str(log), _env())
+    assert ready
     yield path, log
     proc.terminate()
     assert proc.wait(timeout=30) == 0
